@@ -1,0 +1,36 @@
+"""varbeam: dynamics of flexible planar beams with time-varying length and large motion.
+
+Layers (data flows one way):
+
+* :mod:`varbeam.model` - what is simulated (beam, length profile, support, payload)
+* :mod:`varbeam.scenario` - TOML scenario files mapped onto the model
+* :mod:`varbeam.formulation` - shape integrals, FFRF equations, Craig-Bampton reduction
+* :mod:`varbeam.integrate` - time integrators (generalized-alpha, Radau cross-check)
+* :mod:`varbeam.results` - recovered quantities, files
+* :mod:`varbeam.plotting`, :mod:`varbeam.cli` - figures and the command line
+
+Quick start::
+
+    import varbeam
+    result = varbeam.simulate(varbeam.load_scenario("spaghetti"))
+    result["tip_x"].sel(time=5.0)
+"""
+
+from __future__ import annotations
+
+__version__ = "0.1.0"
+
+__all__ = ["__version__", "load_scenario", "simulate"]
+
+
+def __getattr__(name: str):
+    # lazy: `import varbeam` stays cheap for the command line
+    if name == "simulate":
+        from .simulation import simulate
+
+        return simulate
+    if name == "load_scenario":
+        from .scenario import load_scenario
+
+        return load_scenario
+    raise AttributeError(f"module 'varbeam' has no attribute {name!r}")

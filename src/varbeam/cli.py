@@ -1,0 +1,231 @@
+"""The ``varbeam`` command line.
+
+Heavy modules (NumPy, SciPy, Numba, xarray, matplotlib) are imported inside the
+commands, so that ``varbeam --help`` and input errors answer at once.
+"""
+
+from __future__ import annotations
+
+import sys
+from pathlib import Path
+from typing import Annotated
+
+import typer
+
+app = typer.Typer(
+    name="varbeam",
+    help="Dynamics of flexible beams with time-varying length (VFE-FFRF and CMS-VFE-FFRF).",
+    no_args_is_help=True,
+    add_completion=False,
+    pretty_exceptions_enable=False,
+)
+
+EXIT_INPUT = 2
+EXIT_INCOMPLETE = 1
+
+
+def _stderr():
+    from rich.console import Console
+
+    return Console(stderr=True)
+
+
+def _fail(message: str, debug: bool = False) -> None:
+    """Print a one-line error (or re-raise under --debug) and exit with status 2."""
+    if debug:
+        raise
+    _stderr().print(f"[bold red]error:[/] {message}", highlight=False, soft_wrap=True)
+    raise typer.Exit(EXIT_INPUT)
+
+
+def parse_modes(text: str) -> tuple[int, int]:
+    """'B' or 'B,A' -> (bending, axial) mode counts."""
+    parts = [p.strip() for p in text.split(",")]
+    if not 1 <= len(parts) <= 2 or not all(p.isdigit() for p in parts):
+        raise ValueError(f"--modes takes B or B,A with non-negative integers, got '{text}'")
+    bending = int(parts[0])
+    axial = int(parts[1]) if len(parts) == 2 else 0
+    return bending, axial
+
+
+def _load(name_or_file: str, modes: str | None):
+    from .scenario import load_scenario
+    from .simulation import with_modes
+
+    scenario = load_scenario(name_or_file)
+    if modes is not None:
+        scenario = with_modes(scenario, *parse_modes(modes))
+    return scenario
+
+
+def _run_with_progress(scenario, label: str):
+    from rich.progress import BarColumn, Progress, TextColumn, TimeElapsedColumn
+
+    from .simulation import simulate
+
+    t_end = scenario.solver.t_end
+    columns = (
+        TextColumn("[bold]{task.description}"),
+        BarColumn(),
+        TextColumn("t = {task.completed:.3f} / {task.total:g} s"),
+        TimeElapsedColumn(),
+    )
+    with Progress(*columns, console=_stderr(), transient=True) as bar:
+        task = bar.add_task(label, total=t_end)
+        return simulate(scenario, progress=lambda t: bar.update(task, completed=t))
+
+
+def _summary(result) -> None:
+    import numpy as np
+
+    ds = result.dataset
+    con = _stderr()
+    con.print(
+        f"[bold]{ds.attrs.get('scenario_name', '')}[/] ({ds.attrs['model']}, "
+        f"{ds.attrs['degrees_of_freedom']} coordinates): {ds.attrs['steps']} steps, "
+        f"{ds.attrs['newton_iterations']} Newton iterations, "
+        f"integration {ds.attrs['integration_wall_time_s']:.3f} s",
+        highlight=False,
+    )
+    t = ds["time"].values
+    marks = [s for s in np.arange(1.0, t[-1] + 1e-9, 1.0)] if t.size else []
+    for s in marks:
+        k = int(np.argmin(np.abs(t - s)))
+        con.print(
+            f"  t = {t[k]:5.2f} s  tip X = {ds['tip_x'].values[k]: .6f} m  "
+            f"theta = {ds['theta'].values[k]: .6f} rad  L = {ds['length'].values[k]:.4f} m",
+            highlight=False,
+        )
+
+
+@app.command()
+def run(
+    scenario: Annotated[str, typer.Argument(help="built-in scenario name or a TOML file")],
+    output: Annotated[Path | None, typer.Option("--output", "-o", help="write NetCDF here")] = None,
+    csv: Annotated[Path | None, typer.Option("--csv", help="write the time series as CSV")] = None,
+    plot: Annotated[
+        Path | None, typer.Option("--plot", help="write Figures 3 and 4 (PNG) here")
+    ] = None,
+    modes: Annotated[
+        str | None, typer.Option("--modes", help="Craig-Bampton modes B[,A] (0: full model)")
+    ] = None,
+    debug: Annotated[bool, typer.Option("--debug", help="show tracebacks")] = False,
+) -> None:
+    """Run a scenario and write its results."""
+    from .scenario import ScenarioError
+
+    try:
+        sc = _load(scenario, modes)
+        result = _run_with_progress(sc, sc.name or "run")
+    except (ScenarioError, ValueError) as exc:
+        _fail(str(exc), debug)
+    _summary(result)
+    written = []
+    if output is not None:
+        written.append(result.to_netcdf(output))
+    if csv is not None:
+        written.append(result.to_csv(csv))
+    if plot is not None:
+        from .plotting import write_figures
+
+        written.extend(write_figures(result, plot, sc.name or "run"))
+    con = _stderr()
+    for path in written:
+        con.print(f"  wrote {path}", highlight=False)
+    if not result.complete:
+        con.print(f"[bold yellow]incomplete:[/] {result.message}", highlight=False)
+        raise typer.Exit(EXIT_INCOMPLETE)
+
+
+@app.command()
+def scenarios() -> None:
+    """List the built-in scenarios."""
+    from .scenario import builtin_names, load_scenario
+
+    for name in builtin_names():
+        sc = load_scenario(name)
+        typer.echo(f"{name:24s} {sc.description}")
+
+
+@app.command()
+def show(name: Annotated[str, typer.Argument(help="built-in scenario name")]) -> None:
+    """Print a built-in scenario's TOML (a starting point for your own file)."""
+    from .scenario import ScenarioError, builtin_text
+
+    try:
+        typer.echo(builtin_text(name), nl=False)
+    except ScenarioError as exc:
+        _fail(str(exc))
+
+
+@app.command()
+def validate(
+    scenario: Annotated[str, typer.Argument(help="built-in scenario name or a TOML file")],
+    debug: Annotated[bool, typer.Option("--debug", help="show tracebacks")] = False,
+) -> None:
+    """Check a scenario without running it."""
+    from .scenario import ScenarioError
+    from .simulation import build_system, preflight
+
+    try:
+        sc = _load(scenario, None)
+        model = sc.to_model()
+        t_end, reason, notes = preflight(sc, model)
+        disc = build_system(sc, model)
+    except (ScenarioError, ValueError) as exc:
+        _fail(str(exc), debug)
+    sys_ = disc.system
+    for note in notes:
+        _stderr().print(f"[yellow]warning:[/] {note}", highlight=False)
+    typer.echo(
+        f"{scenario}: valid ({sys_.label}, {sys_.n_coordinates} coordinates, "
+        f"{sc.mesh.elements} elements, t_end = {t_end:g} s"
+        + (f"; {reason}" if reason else "")
+        + ")"
+    )
+
+
+@app.command()
+def compare(
+    scenario: Annotated[str, typer.Argument(help="built-in scenario name or a TOML file")],
+    modes: Annotated[
+        str, typer.Option("--modes", help="bending-mode counts of the reduced models, e.g. 1,2,4")
+    ] = "1,2,4",
+    axial: Annotated[int, typer.Option("--axial", help="axial modes added to each")] = 0,
+    output_dir: Annotated[Path, typer.Option("--output-dir", help="where to write")] = Path("."),
+    repeats: Annotated[
+        int, typer.Option("--repeats", help="time each model this many times, keep the fastest")
+    ] = 3,
+    debug: Annotated[bool, typer.Option("--debug", help="show tracebacks")] = False,
+) -> None:
+    """Full model against Craig-Bampton models: Fig. 4 overlay and Table 2 (Markdown, CSV)."""
+    from .comparison import compare as run_compare
+    from .comparison import write_comparison
+    from .scenario import ScenarioError
+
+    try:
+        counts = [int(m) for m in modes.split(",") if m.strip()]
+        if not counts or min(counts) < 1:
+            raise ValueError(f"--modes takes positive integers separated by commas, got '{modes}'")
+        if axial < 0:
+            raise ValueError(f"--axial must be >= 0, got {axial}")
+        sc = _load(scenario, None)
+        results = run_compare(sc, counts, axial, repeats=repeats)
+    except (ScenarioError, ValueError) as exc:
+        _fail(str(exc), debug)
+    paths = write_comparison(results, output_dir, sc.name or "run")
+    typer.echo(paths[1].read_text(encoding="utf-8"))
+    for path in paths:
+        _stderr().print(f"  wrote {path}", highlight=False)
+
+
+def main() -> None:
+    """Console-script entry point."""
+    try:
+        app()
+    except KeyboardInterrupt:
+        sys.exit(130)
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,1 @@
+"""Formulation: shape integrals, the FFRF body, the reduction, the assembled system."""

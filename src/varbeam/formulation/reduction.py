@@ -1,0 +1,202 @@
+"""Craig-Bampton reduction of the beam's elastic coordinates (CMS-VFE-FFRF).
+
+The nodal elastic coordinates are split into boundary coordinates e_b (at joints
+other than the clamped root: the tip's translations when a payload is attached
+there) and interior coordinates e_i. The basis is (paper Eqs. 21-24, with the
+typo of Eq. 21 corrected)
+
+    Phi_c = -K_ii^-1 K_ib                          constraint modes
+    (K_ii - Omega_k^2 M_ii) Phi_n,k = 0            fixed-interface normal modes
+    e = Phi_CB [e_b; xi],  Phi_CB = [[I, 0], [Phi_c, Phi_n]]  (rows b then i)
+
+Length invariance. In mapped coordinates (slopes dw/dxi) the elastic mass is
+rho A L M~_ee and the stiffness EI/L^3 K_b + EA/L K_a, with K_b acting on the
+transverse coordinates only and K_a on the axial ones, and M~_ee block-diagonal
+between the two families. The eigenvectors of each family therefore do not
+depend on L (bending frequencies scale as 1/L^2, axial ones as 1/L) and neither do
+the constraint modes. The basis is computed once from the constant matrices
+M~_ee, K_b, K_a, so the reduced shape integrals are constant too and no term of
+the kinematics is dropped: e = Phi eta holds with a constant Phi, so
+edot = Phi etadot exactly.
+
+A tip payload is a separate component attached at the boundary, so it does not
+enter the component modes (which keeps them length-invariant).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+import scipy.linalg as sla
+
+from ..model import Beam
+from .shape_functions import DOFS_PER_NODE
+from .shape_integrals import ShapeIntegrals, project
+
+__all__ = ["CraigBamptonBasis", "craig_bampton_basis", "reduce"]
+
+
+@dataclass(frozen=True)
+class CraigBamptonBasis:
+    """A Craig-Bampton basis and what its columns are.
+
+    Attributes
+    ----------
+    matrix : ndarray, shape (3n, m)
+        Nodal coordinates per reduced coordinate.
+    kinds : tuple of str
+        Per column: ``boundary-axial``, ``boundary-transverse``, ``bending`` or ``axial``.
+    eigenvalues : ndarray
+        Per normal-mode column, the dimensionless eigenvalue lambda_k of the family's
+        problem (K_b - lambda M~) or (K_a - lambda M~); the frequency at length L is
+        sqrt(lambda EI / (rho A L^4)) for bending, sqrt(lambda EA / (rho A L^2)) for axial.
+    """
+
+    matrix: np.ndarray
+    kinds: tuple[str, ...]
+    eigenvalues: np.ndarray
+
+    @property
+    def n_boundary(self) -> int:
+        return sum(k.startswith("boundary") for k in self.kinds)
+
+    @property
+    def n_bending(self) -> int:
+        return self.kinds.count("bending")
+
+    @property
+    def n_axial(self) -> int:
+        return self.kinds.count("axial")
+
+    def frequencies(self, beam: Beam, length: float) -> np.ndarray:
+        """Fixed-interface frequencies (rad/s) of the normal-mode columns at ``length`` (m)."""
+        modal = [k for k in self.kinds if not k.startswith("boundary")]
+        out = np.empty(len(modal))
+        m = beam.mass_per_length
+        for j, (kind, lam) in enumerate(zip(modal, self.eigenvalues, strict=True)):
+            if kind == "bending":
+                out[j] = np.sqrt(lam * beam.bending_stiffness / (m * length**4))
+            else:
+                out[j] = np.sqrt(lam * beam.axial_stiffness / (m * length**2))
+        return out
+
+    def frequency_exponents(self) -> np.ndarray:
+        """p with omega(L) = omega(L0) (L0/L)^p: 2 for bending, 1 for axial modes."""
+        return np.array(
+            [2.0 if k == "bending" else 1.0 for k in self.kinds if not k.startswith("boundary")]
+        )
+
+
+def _family_indices(n: int) -> tuple[np.ndarray, np.ndarray]:
+    """Nodal indices of the axial (u) and transverse (w, s) coordinates."""
+    idx = np.arange(DOFS_PER_NODE * n).reshape(n, DOFS_PER_NODE)
+    return idx[:, 0], idx[:, 1:].ravel()
+
+
+def _family_modes(
+    K: np.ndarray, M: np.ndarray, family: np.ndarray, boundary: np.ndarray, count: int | None
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Constraint modes, normal modes and eigenvalues of one family (dimensionless)."""
+    interior = np.setdiff1d(family, boundary)
+    Kii = K[np.ix_(interior, interior)]
+    Mii = M[np.ix_(interior, interior)]
+    lam, vec = sla.eigh(Kii, Mii)
+    count = interior.size if count is None else count
+    lam, vec = lam[:count], vec[:, :count]
+    # deterministic signs: largest-magnitude component positive
+    for j in range(vec.shape[1]):
+        k = int(np.argmax(np.abs(vec[:, j])))
+        if vec[k, j] < 0.0:
+            vec[:, j] = -vec[:, j]
+    constraint = np.zeros((K.shape[0], boundary.size))
+    if boundary.size:
+        Kib = K[np.ix_(interior, boundary)]
+        constraint[np.ix_(interior, np.arange(boundary.size))] = -np.linalg.solve(Kii, Kib)
+        constraint[boundary, np.arange(boundary.size)] = 1.0
+    normal = np.zeros((K.shape[0], vec.shape[1]))
+    normal[interior] = vec
+    return constraint, normal, lam
+
+
+def craig_bampton_basis(
+    integrals: ShapeIntegrals,
+    bending_modes: int | None = 1,
+    axial_modes: int | None = 0,
+    tip_boundary: bool = False,
+    cutoff: tuple[Beam, float, float] | None = None,
+) -> CraigBamptonBasis:
+    """The Craig-Bampton basis of a clamped-root beam.
+
+    Parameters
+    ----------
+    integrals : ShapeIntegrals
+        Full nodal shape integrals.
+    bending_modes, axial_modes : int or None
+        Number of fixed-interface modes kept per family (None: all).
+    tip_boundary : bool
+        Treat the tip translations (u_n, w_n) as boundary coordinates (a payload
+        is attached at the tip).
+    cutoff : (Beam, float, float), optional
+        (beam, length L0 in m, frequency in rad/s): instead of counts, keep every
+        mode whose frequency at L0 is below the frequency.
+
+    Returns
+    -------
+    CraigBamptonBasis
+    """
+    if integrals.is_reduced:
+        raise ValueError("craig_bampton_basis() takes the full nodal integrals")
+    n = integrals.elements
+    M = np.asarray(_dense(integrals.mass)[1:, 1:])
+    Kb = np.asarray(_dense(integrals.bending))
+    Ka = np.asarray(_dense(integrals.axial))
+    axial_idx, transverse_idx = _family_indices(n)
+    last = DOFS_PER_NODE * (n - 1)
+    b_axial = np.array([last]) if tip_boundary else np.array([], dtype=int)
+    b_transverse = np.array([last + 1]) if tip_boundary else np.array([], dtype=int)
+    n_bend_available = transverse_idx.size - b_transverse.size
+    n_ax_available = axial_idx.size - b_axial.size
+    if cutoff is not None:
+        beam, length, omega_max = cutoff
+        lam_b = sla.eigh(*_interior(Kb, M, transverse_idx, b_transverse), eigvals_only=True)
+        lam_a = sla.eigh(*_interior(Ka, M, axial_idx, b_axial), eigvals_only=True)
+        m = beam.mass_per_length
+        w_b = np.sqrt(lam_b * beam.bending_stiffness / (m * length**4))
+        w_a = np.sqrt(lam_a * beam.axial_stiffness / (m * length**2))
+        bending_modes, axial_modes = int(np.sum(w_b < omega_max)), int(np.sum(w_a < omega_max))
+    for name, value, available in (
+        ("bending_modes", bending_modes, n_bend_available),
+        ("axial_modes", axial_modes, n_ax_available),
+    ):
+        if value is not None and not 0 <= value <= available:
+            raise ValueError(
+                f"reduction.{name} must be in 0..{available} for {n} elements, got {value}"
+            )
+    c_b, n_b, lam_b = _family_modes(Kb, M, transverse_idx, b_transverse, bending_modes)
+    c_a, n_a, lam_a = _family_modes(Ka, M, axial_idx, b_axial, axial_modes)
+    columns = [c_a, c_b, n_b, n_a]
+    kinds = (
+        ("boundary-axial",) * c_a.shape[1]
+        + ("boundary-transverse",) * c_b.shape[1]
+        + ("bending",) * n_b.shape[1]
+        + ("axial",) * n_a.shape[1]
+    )
+    matrix = np.concatenate(columns, axis=1)
+    if matrix.shape[1] == 0:
+        raise ValueError("the reduction keeps no elastic coordinate: ask for at least one mode")
+    return CraigBamptonBasis(matrix, kinds, np.concatenate([lam_b, lam_a]))
+
+
+def _dense(x):
+    return x.toarray() if hasattr(x, "toarray") else x
+
+
+def _interior(K: np.ndarray, M: np.ndarray, family: np.ndarray, boundary: np.ndarray):
+    interior = np.setdiff1d(family, boundary)
+    return K[np.ix_(interior, interior)], M[np.ix_(interior, interior)]
+
+
+def reduce(integrals: ShapeIntegrals, basis: CraigBamptonBasis) -> ShapeIntegrals:
+    """Reduced shape integrals in the Craig-Bampton coordinates (see :func:`project`)."""
+    return project(integrals, basis.matrix)

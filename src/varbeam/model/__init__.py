@@ -1,0 +1,41 @@
+"""Model description: beam, length profile, support, loads, payload.
+
+This layer says what is simulated; :mod:`varbeam.formulation` turns it into
+equations of motion.
+"""
+
+from .attachments import TipAttachment, TipBody, TipMass
+from .beam import Beam, RayleighDamping
+from .profiles import (
+    ConstantRate,
+    LengthProfile,
+    Profile,
+    SmoothRamp,
+    SpinUp,
+    Tabulated,
+    UserFunction,
+    first_time_below,
+)
+from .support import HubSupport, PinSupport, Support
+from .system_model import BeamModel, InitialState
+
+__all__ = [
+    "Beam",
+    "BeamModel",
+    "ConstantRate",
+    "HubSupport",
+    "InitialState",
+    "LengthProfile",
+    "PinSupport",
+    "Profile",
+    "RayleighDamping",
+    "SmoothRamp",
+    "SpinUp",
+    "Support",
+    "Tabulated",
+    "TipAttachment",
+    "TipBody",
+    "TipMass",
+    "UserFunction",
+    "first_time_below",
+]

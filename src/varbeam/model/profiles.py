@@ -1,0 +1,319 @@
+"""Prescribed scalar motions of time: beam length L(t) and hub angle theta(t).
+
+A profile returns its value and its first two time derivatives. The beam length
+enters the equations of motion through L, dL/dt and d2L/dt2, and a prescribed hub
+angle through theta, dtheta/dt and d2theta/dt2, so every profile must be at least
+twice differentiable where it is used.
+
+The classes here describe the motion only; they know nothing of beams.
+"""
+
+from __future__ import annotations
+
+import math
+from abc import ABC, abstractmethod
+from collections.abc import Callable
+from dataclasses import dataclass, field
+
+import numpy as np
+
+__all__ = [
+    "ConstantRate",
+    "LengthProfile",
+    "Profile",
+    "SmoothRamp",
+    "SpinUp",
+    "Tabulated",
+    "UserFunction",
+    "first_time_below",
+]
+
+
+class Profile(ABC):
+    """A scalar function of time f(t) with its first two derivatives.
+
+    Subclasses implement :meth:`evaluate`. Units follow the quantity described:
+    metres for a length profile, radians for an angle profile, time in seconds.
+    """
+
+    @abstractmethod
+    def evaluate(self, t: float) -> tuple[float, float, float]:
+        """Return ``(f, df/dt, d2f/dt2)`` at time ``t`` (s)."""
+
+    def value(self, t: float) -> float:
+        """Value f(t)."""
+        return self.evaluate(t)[0]
+
+    def rate(self, t: float) -> float:
+        """First derivative df/dt (unit per second)."""
+        return self.evaluate(t)[1]
+
+    def acceleration(self, t: float) -> float:
+        """Second derivative d2f/dt2 (unit per second squared)."""
+        return self.evaluate(t)[2]
+
+    def extrema_candidates(self, t_start: float, t_end: float) -> np.ndarray:
+        """Times at which the minimum over ``[t_start, t_end]`` may occur.
+
+        The default samples the interval densely; profiles with a closed form
+        override it with the exact candidates.
+        """
+        return np.linspace(t_start, t_end, 2001)
+
+
+# The name used throughout the documentation for a profile of the beam length.
+LengthProfile = Profile
+
+
+@dataclass(frozen=True)
+class ConstantRate(Profile):
+    """f(t) = initial + rate * t: the paper's constant extrusion speed V.
+
+    Parameters
+    ----------
+    initial : float
+        Value at t = 0 (m for a length, rad for an angle).
+    rate : float
+        Constant rate (m/s or rad/s).
+    """
+
+    initial: float
+    rate: float
+
+    def evaluate(self, t: float) -> tuple[float, float, float]:
+        return self.initial + self.rate * t, self.rate, 0.0
+
+    def extrema_candidates(self, t_start: float, t_end: float) -> np.ndarray:
+        return np.array([t_start, t_end])
+
+
+def _smoothstep(tau: float) -> tuple[float, float, float]:
+    """Quintic smoothstep s(tau) with s, s', s'' continuous; s'(0)=s'(1)=s''(0)=s''(1)=0."""
+    if tau <= 0.0:
+        return 0.0, 0.0, 0.0
+    if tau >= 1.0:
+        return 1.0, 0.0, 0.0
+    t2 = tau * tau
+    s = t2 * tau * (10.0 - 15.0 * tau + 6.0 * t2)
+    ds = 30.0 * t2 * (1.0 - tau) ** 2
+    dds = 60.0 * tau * (1.0 - tau) * (1.0 - 2.0 * tau)
+    return s, ds, dds
+
+
+@dataclass(frozen=True)
+class SmoothRamp(Profile):
+    """A C2-continuous transition from ``initial`` to ``target`` over ``duration``.
+
+    f(t) = initial + (target - initial) s((t - start) / duration), with the quintic
+    smoothstep s(tau) = 10 tau^3 - 15 tau^4 + 6 tau^5, so rate and acceleration are
+    zero at both ends of the ramp.
+
+    Parameters
+    ----------
+    initial, target : float
+        Values before and after the ramp (m or rad).
+    duration : float
+        Ramp duration (s), > 0.
+    start : float
+        Time at which the ramp starts (s).
+    """
+
+    initial: float
+    target: float
+    duration: float
+    start: float = 0.0
+
+    def __post_init__(self) -> None:
+        if not self.duration > 0.0:
+            raise ValueError(f"duration must be > 0 s, got {self.duration}")
+
+    def evaluate(self, t: float) -> tuple[float, float, float]:
+        tau = (t - self.start) / self.duration
+        s, ds, dds = _smoothstep(tau)
+        delta = self.target - self.initial
+        return (
+            self.initial + delta * s,
+            delta * ds / self.duration,
+            delta * dds / self.duration**2,
+        )
+
+    def extrema_candidates(self, t_start: float, t_end: float) -> np.ndarray:
+        return np.array([t_start, t_end, min(max(self.start + self.duration, t_start), t_end)])
+
+
+@dataclass(frozen=True)
+class SpinUp(Profile):
+    """Hub angle of the classic spin-up manoeuvre (Kane, Ryan and Banerjee 1987).
+
+    The angular rate rises smoothly from 0 to ``final_rate`` over ``duration``::
+
+        theta(t) = initial + (W/T) (t^2/2 + (T/2pi)^2 (cos(2 pi t/T) - 1)),   t < T
+        theta(t) = initial + W (t - T/2),                                      t >= T
+
+    so the angular acceleration (W/T)(1 - cos(2 pi t/T)) is continuous.
+
+    Parameters
+    ----------
+    initial : float
+        Angle at t = 0 (rad).
+    final_rate : float
+        Angular rate reached at the end of the spin-up (rad/s).
+    duration : float
+        Spin-up time T (s), > 0.
+    """
+
+    initial: float
+    final_rate: float
+    duration: float
+
+    def __post_init__(self) -> None:
+        if not self.duration > 0.0:
+            raise ValueError(f"duration must be > 0 s, got {self.duration}")
+
+    def evaluate(self, t: float) -> tuple[float, float, float]:
+        w, big_t = self.final_rate, self.duration
+        if t >= big_t:
+            return self.initial + w * (t - 0.5 * big_t), w, 0.0
+        if t <= 0.0:
+            return self.initial, 0.0, 0.0
+        k = 2.0 * math.pi / big_t
+        theta = self.initial + (w / big_t) * (0.5 * t * t + (math.cos(k * t) - 1.0) / k**2)
+        rate = (w / big_t) * (t - math.sin(k * t) / k)
+        acc = (w / big_t) * (1.0 - math.cos(k * t))
+        return theta, rate, acc
+
+
+@dataclass(frozen=True)
+class Tabulated(Profile):
+    """A profile given by a table of (time, value) pairs, interpolated by a C2 cubic spline.
+
+    Parameters
+    ----------
+    times : sequence of float
+        Strictly increasing sample times (s); at least 2.
+    values : sequence of float
+        Values at those times (m or rad).
+
+    Notes
+    -----
+    Outside the table the profile is not defined: :meth:`evaluate` raises, and the
+    scenario check refuses a run that would leave the table.
+    """
+
+    times: tuple[float, ...]
+    values: tuple[float, ...]
+    _spline: object = field(init=False, repr=False, compare=False)
+
+    def __post_init__(self) -> None:
+        from scipy.interpolate import CubicSpline
+
+        t = np.asarray(self.times, dtype=float)
+        v = np.asarray(self.values, dtype=float)
+        if t.ndim != 1 or t.size < 2 or t.shape != v.shape:
+            raise ValueError("times and values must be 1-D sequences of equal length >= 2")
+        if not np.all(np.diff(t) > 0.0):
+            raise ValueError("times must be strictly increasing")
+        bc = "not-a-knot" if t.size >= 4 else "natural"
+        object.__setattr__(self, "_spline", CubicSpline(t, v, bc_type=bc))
+
+    @property
+    def spline(self):
+        """The C2 cubic spline (``scipy.interpolate.CubicSpline``) through the table."""
+        return self._spline
+
+    @property
+    def t_first(self) -> float:
+        return float(self.times[0])
+
+    @property
+    def t_last(self) -> float:
+        return float(self.times[-1])
+
+    def evaluate(self, t: float) -> tuple[float, float, float]:
+        eps = 1e-12 * max(1.0, abs(self.t_last))
+        if t < self.t_first - eps or t > self.t_last + eps:
+            raise ValueError(f"time {t} s is outside the table [{self.t_first}, {self.t_last}] s")
+        s = self._spline
+        return float(s(t)), float(s(t, 1)), float(s(t, 2))
+
+
+@dataclass(frozen=True)
+class UserFunction(Profile):
+    """A profile from Python callables.
+
+    Parameters
+    ----------
+    function : callable
+        f(t) (m or rad).
+    derivative, second_derivative : callable, optional
+        df/dt and d2f/dt2. When omitted they are computed by a five-point central
+        difference with step ``fd_step`` (s); the truncation error is
+        O(fd_step^4 f^(5)), about 1e-12 relative for a profile that varies on a
+        time scale of a second with the default step.
+    fd_step : float
+        Finite-difference step (s).
+    """
+
+    function: Callable[[float], float]
+    derivative: Callable[[float], float] | None = None
+    second_derivative: Callable[[float], float] | None = None
+    fd_step: float = 1e-3
+
+    def evaluate(self, t: float) -> tuple[float, float, float]:
+        f = float(self.function(t))
+        h = self.fd_step
+        if self.derivative is None or self.second_derivative is None:
+            fm2, fm1 = self.function(t - 2 * h), self.function(t - h)
+            fp1, fp2 = self.function(t + h), self.function(t + 2 * h)
+        if self.derivative is not None:
+            df = float(self.derivative(t))
+        else:
+            df = (fm2 - 8.0 * fm1 + 8.0 * fp1 - fp2) / (12.0 * h)
+        if self.second_derivative is not None:
+            ddf = float(self.second_derivative(t))
+        else:
+            ddf = (-fm2 + 16.0 * fm1 - 30.0 * f + 16.0 * fp1 - fp2) / (12.0 * h * h)
+        return f, df, ddf
+
+
+def first_time_below(
+    profile: Profile, threshold: float, t_end: float, t_start: float = 0.0
+) -> float | None:
+    """First time in ``[t_start, t_end]`` at which ``profile`` drops below ``threshold``.
+
+    Parameters
+    ----------
+    profile : Profile
+        The profile to check (for a length profile: L(t) in m).
+    threshold : float
+        The lower bound (same unit as the profile).
+    t_end, t_start : float
+        The interval (s).
+
+    Returns
+    -------
+    float or None
+        The crossing time (s), located to 1e-12 s by bisection, or None when the
+        profile stays at or above the threshold.
+    """
+    candidates = np.union1d(
+        profile.extrema_candidates(t_start, t_end),
+        np.linspace(t_start, t_end, 4001),
+    )
+    values = np.array([profile.value(float(t)) for t in candidates])
+    below = np.nonzero(values < threshold)[0]
+    if below.size == 0:
+        return None
+    k = int(below[0])
+    if k == 0:
+        return float(candidates[0])
+    lo, hi = float(candidates[k - 1]), float(candidates[k])
+    for _ in range(200):
+        mid = 0.5 * (lo + hi)
+        if profile.value(mid) < threshold:
+            hi = mid
+        else:
+            lo = mid
+        if hi - lo < 1e-12:
+            break
+    return hi

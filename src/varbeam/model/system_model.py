@@ -1,0 +1,94 @@
+"""The complete physical description of one simulation: the model layer's output.
+
+A :class:`BeamModel` says *what* is simulated (beam, length profile, support,
+loads, mesh, initial state); the formulation layer decides *how* it is turned
+into equations. Nothing here depends on the formulation.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+from .attachments import TipAttachment, TipBody, TipMass
+from .beam import Beam
+from .profiles import Profile, first_time_below
+from .support import HubSupport, PinSupport, Support
+
+__all__ = ["BeamModel", "InitialState"]
+
+
+@dataclass(frozen=True)
+class InitialState:
+    """State at t = 0: the beam straight and undeformed in its frame.
+
+    Parameters
+    ----------
+    theta : float
+        Body angle theta(0) (rad). Ignored by a hub support (its profile gives it).
+    theta_rate : float
+        d theta / dt at t = 0 (rad/s). Ignored by a hub support.
+    """
+
+    theta: float = 0.0
+    theta_rate: float = 0.0
+
+
+@dataclass(frozen=True)
+class BeamModel:
+    """A beam of time-varying length held at its root, with optional tip payload.
+
+    Parameters
+    ----------
+    beam : Beam
+        Material and section.
+    length : Profile
+        L(t) (m).
+    support : PinSupport or HubSupport
+        How the root guide is held.
+    elements : int
+        Number n of equal beam elements, >= 1.
+    gravity : tuple of float
+        Gravitational acceleration vector (m/s^2), inertial frame.
+    tip : TipMass or TipBody or None
+        Payload at the tip.
+    initial : InitialState
+        Initial body angle and rate.
+    min_length : float
+        Smallest admissible beam length (m), > 0.
+    """
+
+    beam: Beam
+    length: Profile
+    support: Support = field(default_factory=PinSupport)
+    elements: int = 5
+    gravity: tuple[float, float] = (0.0, -9.81)
+    tip: TipAttachment | None = None
+    initial: InitialState = field(default_factory=InitialState)
+    min_length: float = 1e-3
+
+    def __post_init__(self) -> None:
+        if not isinstance(self.elements, int) or self.elements < 1:
+            raise ValueError(f"mesh.elements must be an integer >= 1, got {self.elements}")
+        if not (math.isfinite(self.min_length) and self.min_length > 0.0):
+            raise ValueError(f"length_profile.min_length must be > 0 m, got {self.min_length}")
+        if len(self.gravity) != 2 or not all(math.isfinite(g) for g in self.gravity):
+            raise ValueError("loads.gravity must be two finite numbers (m/s^2)")
+        if not isinstance(self.support, PinSupport | HubSupport):
+            raise TypeError("support must be a PinSupport or a HubSupport")
+        if self.tip is not None and not isinstance(self.tip, TipMass | TipBody):
+            raise TypeError("tip must be a TipMass, a TipBody or None")
+
+    @property
+    def initial_length(self) -> float:
+        """L(0) (m)."""
+        return self.length.value(0.0)
+
+    @property
+    def tip_mass(self) -> float:
+        """Mass carried at the tip (kg), 0 without a payload."""
+        return 0.0 if self.tip is None else self.tip.mass
+
+    def length_limit_time(self, t_end: float) -> float | None:
+        """First time (s) in [0, t_end] at which L(t) < min_length, or None."""
+        return first_time_below(self.length, self.min_length, t_end)

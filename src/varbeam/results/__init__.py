@@ -1,0 +1,1 @@
+"""Results: recovered physical quantities, the result object and its files."""

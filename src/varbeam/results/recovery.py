@@ -1,0 +1,203 @@
+"""Physical quantities recovered from the sampled states (post-processing).
+
+Everything here is evaluated from the fields of the solution, by Gauss
+quadrature of the velocity, strain and position fields along the beam. It does
+not reuse the shape-integral matrices of the equations of motion, so the energy
+checks of the test suite compare two independent computations.
+
+All functions take samples along a leading axis: ``q`` and ``v`` of shape
+(k, n_coordinates), ``t`` of shape (k,).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from ..formulation.shape_functions import evaluate_fields, gauss_points
+from ..formulation.system import AssembledSystem
+from ..model import TipBody
+
+__all__ = [
+    "BeamSamples",
+    "bending_moment",
+    "energies",
+    "neutral_axis",
+    "root_loads",
+    "tip_body_position",
+    "tip_kinematics",
+]
+
+
+class BeamSamples:
+    """Fields of the sampled states at chosen stations xi along the beam.
+
+    Parameters
+    ----------
+    system : AssembledSystem
+        The system that produced the samples.
+    t : ndarray, shape (k,)
+        Sample times (s).
+    q, v : ndarray, shape (k, n_coordinates)
+        Coordinates and velocities.
+    xi : ndarray, shape (p,)
+        Mapped stations in [0, 1].
+    """
+
+    def __init__(self, system: AssembledSystem, t, q, v, xi):
+        self.system = system
+        self.t = np.atleast_1d(np.asarray(t, dtype=float))
+        self.q = np.atleast_2d(q)
+        self.v = np.atleast_2d(v)
+        self.xi = np.asarray(xi, dtype=float)
+        n = system.model.elements
+        ie = system.layout.elastic
+        I = system.integrals
+        self.e = I.nodal(self.q[:, ie])
+        self.ed = I.nodal(self.v[:, ie])
+        lengths = np.array([system.length_state(float(s)) for s in self.t])
+        self.L, self.Ld = lengths[:, 0], lengths[:, 1]
+        self.f = evaluate_fields(self.e, n, self.xi)
+        self.fd = evaluate_fields(self.ed, n, self.xi)
+
+    def body_position(self) -> np.ndarray:
+        """ubar = [L xi + u, w], shape (k, p, 2) (m)."""
+        x = self.L[:, None] * self.xi[None, :] + self.f["u"]
+        return np.stack([x, self.f["w"]], axis=-1)
+
+    def body_velocity(self) -> np.ndarray:
+        """Body-frame components of the material velocity, shape (k, p, 2) (m/s).
+
+        V_b = [Ldot xi + udot, wdot] + c [L + u', w'] + thetadot J ubar, c = Ldot (1 - xi) / L,
+        plus A^T Rdot.
+        """
+        L, Ld = self.L[:, None], self.Ld[:, None]
+        xi = self.xi[None, :]
+        c = Ld * (1.0 - xi) / L
+        ub = self.body_position()
+        thd = self.v[:, 2][:, None]
+        vx = Ld * xi + self.fd["u"] + c * (L + self.f["du"]) - thd * ub[..., 1]
+        vy = self.fd["w"] + c * self.f["dw"] + thd * ub[..., 0]
+        th = self.q[:, 2]
+        cos, sin = np.cos(th)[:, None], np.sin(th)[:, None]
+        rdx, rdy = self.v[:, 0][:, None], self.v[:, 1][:, None]
+        vx = vx + cos * rdx + sin * rdy
+        vy = vy - sin * rdx + cos * rdy
+        return np.stack([vx, vy], axis=-1)
+
+    def inertial_position(self) -> np.ndarray:
+        """r = R + A ubar, shape (k, p, 2) (m)."""
+        ub = self.body_position()
+        th = self.q[:, 2]
+        cos, sin = np.cos(th)[:, None], np.sin(th)[:, None]
+        x = self.q[:, 0][:, None] + cos * ub[..., 0] - sin * ub[..., 1]
+        y = self.q[:, 1][:, None] + sin * ub[..., 0] + cos * ub[..., 1]
+        return np.stack([x, y], axis=-1)
+
+
+def _quadrature_stations(n: int, order: int = 5) -> tuple[np.ndarray, np.ndarray]:
+    eta, w = gauss_points(order)
+    xi = ((np.arange(n)[:, None] + eta[None, :]) / n).ravel()
+    return xi, np.tile(w / n, n)
+
+
+def tip_kinematics(system: AssembledSystem, t, q, v) -> dict[str, np.ndarray]:
+    """Tip position (inertial, m), velocity (m/s) and elastic displacement (body frame, m)."""
+    s = BeamSamples(system, t, q, v, np.array([1.0]))
+    r = s.inertial_position()[:, 0, :]
+    vb = s.body_velocity()[:, 0, :]
+    th = s.q[:, 2]
+    vel = np.stack(
+        [
+            np.cos(th) * vb[:, 0] - np.sin(th) * vb[:, 1],
+            np.sin(th) * vb[:, 0] + np.cos(th) * vb[:, 1],
+        ],
+        axis=-1,
+    )
+    return {
+        "x": r[:, 0],
+        "y": r[:, 1],
+        "velocity": vel,
+        "u": s.f["u"][:, 0],
+        "w": s.f["w"][:, 0],
+    }
+
+
+def tip_body_position(system: AssembledSystem, t, q, v) -> dict[str, np.ndarray]:
+    """Centre of the tip body (inertial, m) and its velocity (m/s)."""
+    tip = system.model.tip
+    if not isinstance(tip, TipBody):
+        raise ValueError("the model has no tip body")
+    kin = tip_kinematics(system, t, q, v)
+    phi = np.atleast_2d(q)[:, system.layout.phi]
+    phid = np.atleast_2d(v)[:, system.layout.phi]
+    ell = tip.offset
+    x = kin["x"] + ell * np.cos(phi)
+    y = kin["y"] + ell * np.sin(phi)
+    vel = kin["velocity"] + ell * phid[:, None] * np.stack([-np.sin(phi), np.cos(phi)], axis=-1)
+    return {"x": x, "y": y, "velocity": vel, "angle": phi, "angular_velocity": phid}
+
+
+def energies(system: AssembledSystem, t, q, v) -> dict[str, np.ndarray]:
+    """Kinetic, strain and gravitational energy (J) of beam and payload.
+
+    Gravity energy is -integral of m g . r dX - m_tip g . r_tip (zero at the origin).
+    """
+    model = system.model
+    beam = model.beam
+    n = model.elements
+    xi, w = _quadrature_stations(n)
+    s = BeamSamples(system, t, q, v, xi)
+    m = beam.mass_per_length
+    L = s.L
+    vb = s.body_velocity()
+    kinetic = 0.5 * m * L * np.einsum("p,kp->k", w, np.sum(vb * vb, axis=-1))
+    wxx = s.f["ddw"] / L[:, None] ** 2
+    ux = s.f["du"] / L[:, None]
+    strain = (
+        0.5
+        * L
+        * np.einsum("p,kp->k", w, beam.bending_stiffness * wxx**2 + beam.axial_stiffness * ux**2)
+    )
+    g = np.asarray(model.gravity, dtype=float)
+    r = s.inertial_position()
+    gravity = -m * L * np.einsum("p,kp->k", w, r @ g)
+    if model.tip is not None:
+        kin = tip_kinematics(system, t, q, v)
+        if isinstance(model.tip, TipBody):
+            body = tip_body_position(system, t, q, v)
+            vel = body["velocity"]
+            kinetic = kinetic + 0.5 * model.tip.inertia * body["angular_velocity"] ** 2
+            pos = np.stack([body["x"], body["y"]], axis=-1)
+        else:
+            vel = kin["velocity"]
+            pos = np.stack([kin["x"], kin["y"]], axis=-1)
+        kinetic = kinetic + 0.5 * model.tip.mass * np.sum(vel * vel, axis=-1)
+        gravity = gravity - model.tip.mass * (pos @ g)
+    return {"kinetic": kinetic, "strain": strain, "gravity": gravity}
+
+
+def root_loads(system: AssembledSystem, t, q) -> dict[str, np.ndarray]:
+    """Bending moment M0 = EI w_XX(0+) (N m) and axial force N0 = EA u_X(0+) (N) at the root.
+
+    Recovered from the elastic coordinates of the first element. The moment is
+    positive when it bends the beam towards +w (body y) along the beam.
+    """
+    s = BeamSamples(system, t, q, np.zeros_like(np.atleast_2d(q)), np.array([0.0]))
+    L = s.L
+    beam = system.model.beam
+    return {
+        "moment": beam.bending_stiffness * s.f["ddw"][:, 0] / L**2,
+        "axial_force": beam.axial_stiffness * s.f["du"][:, 0] / L,
+    }
+
+
+def neutral_axis(system: AssembledSystem, t, q, xi) -> np.ndarray:
+    """Inertial positions (m) of the neutral axis at stations xi, shape (k, p, 2)."""
+    s = BeamSamples(system, t, q, np.zeros_like(np.atleast_2d(q)), xi)
+    return s.inertial_position()
+
+
+def bending_moment(system: AssembledSystem, t, q, xi) -> np.ndarray:
+    """Bending moment EI w_XX (N m) at stations xi, shape (k, p)."""
+    s = BeamSamples(system, t, q, np.zeros_like(np.atleast_2d(q)), xi)
+    return system.model.beam.bending_stiffness * s.f["ddw"] / s.L[:, None] ** 2

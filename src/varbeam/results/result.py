@@ -1,0 +1,283 @@
+"""The result of a simulation: time series, snapshots and provenance in an xarray Dataset.
+
+:func:`build_result` turns the integrator's :class:`~varbeam.integrate.RawSolution`
+into named physical quantities (with units in the attributes) and
+:class:`SimulationResult` wraps the Dataset with file writers.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import tempfile
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+import xarray as xr
+
+from ..formulation.energy_flux import power_balance
+from ..formulation.system import AssembledSystem
+from ..integrate.driver import RawSolution
+from ..model import HubSupport, TipBody
+from . import recovery
+
+__all__ = ["TIME_SERIES", "SimulationResult", "build_result"]
+
+#: Time series every result holds: name -> (unit, description).
+TIME_SERIES: dict[str, tuple[str, str]] = {
+    "theta": ("rad", "body frame angle from the inertial X axis"),
+    "theta_rate": ("rad/s", "body frame angular velocity"),
+    "tip_x": ("m", "inertial X of the beam tip"),
+    "tip_y": ("m", "inertial Y of the beam tip"),
+    "tip_u": ("m", "axial elastic displacement of the tip, body frame"),
+    "tip_w": ("m", "transverse elastic displacement of the tip, body frame"),
+    "length": ("m", "beam length L(t)"),
+    "length_rate": ("m/s", "dL/dt"),
+    "energy_kinetic": ("J", "kinetic energy of beam and payload"),
+    "energy_strain": ("J", "strain energy of the beam"),
+    "energy_gravity": ("J", "gravitational potential energy (zero at the origin)"),
+    "power_feed": (
+        "W",
+        "power entering through the root with the fed material (dE/dt without support, damping)",
+    ),
+    "power_support": ("W", "power of the support reactions (hub torque)"),
+    "constraint_violation": ("m", "largest |C(q)| of the support constraints"),
+    "pin_force_x": ("N", "force of the support on the beam, inertial X"),
+    "pin_force_y": ("N", "force of the support on the beam, inertial Y"),
+    "root_moment": ("N m", "bending moment EI w_XX at the root (from the elastic coordinates)"),
+    "root_axial_force": ("N", "axial force EA u_X at the root (from the elastic coordinates)"),
+}
+HUB_SERIES = {"hub_torque": ("N m", "torque of the hub on the beam")}
+TIP_BODY_SERIES = {
+    "tip_body_angle": ("rad", "absolute angle of the tip body's pin-to-centre line"),
+    "tip_body_x": ("m", "inertial X of the tip body's centre of mass"),
+    "tip_body_y": ("m", "inertial Y of the tip body's centre of mass"),
+}
+
+
+@dataclass
+class SimulationResult:
+    """A simulation's results.
+
+    Attributes
+    ----------
+    dataset : xarray.Dataset
+        Time series over ``time`` (s), snapshots over ``snapshot_time`` and
+        ``station``, provenance in ``attrs``.
+    """
+
+    dataset: xr.Dataset
+
+    def __getitem__(self, name: str) -> xr.DataArray:
+        return self.dataset[name]
+
+    @property
+    def complete(self) -> bool:
+        """Whether the run reached its end time."""
+        return bool(self.dataset.attrs["complete"])
+
+    @property
+    def message(self) -> str:
+        return str(self.dataset.attrs["stop_reason"])
+
+    @property
+    def wall_time(self) -> float:
+        """Wall time of the time loop (s)."""
+        return float(self.dataset.attrs["integration_wall_time_s"])
+
+    def time_series_names(self) -> list[str]:
+        return [k for k, v in self.dataset.data_vars.items() if v.dims == ("time",)]
+
+    def to_netcdf(self, path: str | Path) -> Path:
+        """Write NetCDF-4 (HDF5) atomically: a temporary file is renamed into place."""
+        return _atomic_write(Path(path), lambda tmp: self.dataset.to_netcdf(tmp, engine="h5netcdf"))
+
+    def to_csv(self, path: str | Path) -> Path:
+        """Write the time series as CSV: column ``time`` then one column per series."""
+        names = self.time_series_names()
+
+        def write(tmp: Path) -> None:
+            table = np.column_stack(
+                [self.dataset["time"].values] + [self.dataset[n].values for n in names]
+            )
+            np.savetxt(
+                tmp,
+                table,
+                delimiter=",",
+                header=",".join(["time", *names]),
+                comments="",
+                fmt="%.17g",
+            )
+
+        return _atomic_write(Path(path), write)
+
+
+def _atomic_write(path: Path, write) -> Path:
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fd, tmp_name = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
+    os.close(fd)
+    tmp = Path(tmp_name)
+    try:
+        write(tmp)
+        umask = os.umask(0)
+        os.umask(umask)
+        os.chmod(tmp, 0o666 & ~umask)  # mkstemp creates 0600; give the usual permissions
+        os.replace(tmp, path)
+    finally:
+        if tmp.exists():
+            tmp.unlink()
+    return path
+
+
+def _series(values: np.ndarray, unit: str, description: str) -> xr.Variable:
+    return xr.Variable(
+        ("time",), np.asarray(values, dtype=float), {"units": unit, "long_name": description}
+    )
+
+
+def build_result(
+    system: AssembledSystem,
+    raw: RawSolution,
+    snapshot_times: np.ndarray,
+    stations: int = 51,
+    attrs: dict | None = None,
+    mode_frequencies: tuple[np.ndarray, np.ndarray] | None = None,
+) -> SimulationResult:
+    """Post-process a raw solution into a :class:`SimulationResult`.
+
+    Parameters
+    ----------
+    system : AssembledSystem
+        The system that was integrated.
+    raw : RawSolution
+        Its samples.
+    snapshot_times : ndarray
+        Times (s) of the neutral-axis snapshots; only those reached are kept.
+    stations : int
+        Number of equally spaced stations along the beam for the snapshots.
+    attrs : dict, optional
+        Provenance attributes to add.
+    mode_frequencies : (ndarray, ndarray), optional
+        For a reduced model: frequencies at the initial length (rad/s) and their
+        length exponents (2 for bending, 1 for axial); the result then holds
+        ``mode_frequency(time, mode) = omega_k (L0 / L)^p_k``.
+    """
+    t, q, v, a, lam = raw.time, raw.q, raw.v, raw.a, raw.lam
+    model = system.model
+    data: dict[str, xr.Variable] = {}
+    if t.size:
+        lengths = np.array([system.length_state(float(s)) for s in t])
+        tip = recovery.tip_kinematics(system, t, q, v)
+        en = recovery.energies(system, t, q, v)
+        roots = recovery.root_loads(system, t, q)
+        power = [power_balance(system, *row) for row in zip(t, q, v, a, lam, strict=True)]
+        violation = np.array(
+            [np.max(np.abs(system.constraint(float(s), qq))) for s, qq in zip(t, q, strict=True)]
+        )
+        values = {
+            "theta": q[:, 2],
+            "theta_rate": v[:, 2],
+            "tip_x": tip["x"],
+            "tip_y": tip["y"],
+            "tip_u": tip["u"],
+            "tip_w": tip["w"],
+            "length": lengths[:, 0],
+            "length_rate": lengths[:, 1],
+            "energy_kinetic": en["kinetic"],
+            "energy_strain": en["strain"],
+            "energy_gravity": en["gravity"],
+            "power_feed": np.array([p["feed"] for p in power]),
+            "power_support": np.array([p["support"] for p in power]),
+            "constraint_violation": violation,
+            "pin_force_x": -lam[:, 0],
+            "pin_force_y": -lam[:, 1],
+            "root_moment": roots["moment"],
+            "root_axial_force": roots["axial_force"],
+        }
+    else:
+        values = {name: np.zeros(0) for name in TIME_SERIES}
+    for name, (unit, desc) in TIME_SERIES.items():
+        data[name] = _series(values[name], unit, desc)
+    if isinstance(model.support, HubSupport):
+        unit, desc = HUB_SERIES["hub_torque"]
+        data["hub_torque"] = _series(-lam[:, 2] if t.size else np.zeros(0), unit, desc)
+    if isinstance(model.tip, TipBody):
+        body = recovery.tip_body_position(system, t, q, v) if t.size else None
+        for name, key in (("tip_body_angle", "angle"), ("tip_body_x", "x"), ("tip_body_y", "y")):
+            unit, desc = TIP_BODY_SERIES[name]
+            data[name] = _series(body[key] if body else np.zeros(0), unit, desc)
+
+    coords: dict[str, object] = {"time": ("time", t, {"units": "s", "long_name": "time"})}
+    if mode_frequencies is not None:
+        omega0, exponent = (np.asarray(x, dtype=float) for x in mode_frequencies)
+        L0 = model.initial_length
+        freq = omega0[None, :] * (L0 / values["length"][:, None]) ** exponent[None, :]
+        data["mode_frequency"] = xr.Variable(
+            ("time", "mode"),
+            freq if t.size else np.zeros((0, omega0.size)),
+            {
+                "units": "rad/s",
+                "long_name": "frequency of each retained fixed-interface mode at the current length",
+            },
+        )
+        coords["mode"] = ("mode", np.arange(1, omega0.size + 1))
+
+    # snapshots of the neutral axis and bending moment
+    snaps = [
+        float(s) for s in np.asarray(snapshot_times, dtype=float) if t.size and s <= t[-1] + 1e-12
+    ]
+    xi = np.linspace(0.0, 1.0, stations)
+    if snaps:
+        idx = [int(np.argmin(np.abs(t - s))) for s in snaps]
+        qs = q[idx]
+        shape = recovery.neutral_axis(system, t[idx], qs, xi)
+        moment = recovery.bending_moment(system, t[idx], qs, xi)
+        snap_len = values["length"][idx]
+    else:
+        shape = np.zeros((0, stations, 2))
+        moment = np.zeros((0, stations))
+        snap_len = np.zeros(0)
+    dims = ("snapshot_time", "station")
+    data["shape_x"] = xr.Variable(
+        dims, shape[..., 0], {"units": "m", "long_name": "inertial X of the neutral axis"}
+    )
+    data["shape_y"] = xr.Variable(
+        dims, shape[..., 1], {"units": "m", "long_name": "inertial Y of the neutral axis"}
+    )
+    data["bending_moment"] = xr.Variable(
+        dims, moment, {"units": "N m", "long_name": "bending moment EI w_XX along the beam"}
+    )
+    data["snapshot_length"] = xr.Variable(
+        ("snapshot_time",), snap_len, {"units": "m", "long_name": "beam length at the snapshot"}
+    )
+    coords["snapshot_time"] = ("snapshot_time", np.array(snaps), {"units": "s"})
+    coords["station"] = (
+        "station",
+        xi,
+        {"units": "1", "long_name": "mapped position X/L along the beam"},
+    )
+    data["generalized_coordinates"] = xr.Variable(
+        ("time", "coordinate"),
+        q,
+        {"units": "m or rad", "long_name": "q = [R_x, R_y, theta, elastic..., (phi)]"},
+    )
+
+    stats = raw.stats
+    base_attrs = {
+        "model": system.label,
+        "degrees_of_freedom": int(system.n_coordinates),
+        "elastic_coordinates": int(system.layout.n_elastic),
+        "integration_wall_time_s": float(raw.wall_time),
+        "steps": int(stats.steps),
+        "newton_iterations": int(stats.newton_iterations),
+        "rejected_steps": int(stats.rejected_steps),
+        "residual_evaluations": int(raw.residual_evaluations),
+        "jacobian_evaluations": int(raw.jacobian_evaluations),
+        "complete": int(raw.complete),
+        "stop_reason": raw.message,
+        "integrator_settings": json.dumps(raw.settings, sort_keys=True),
+    }
+    base_attrs.update(attrs or {})
+    ds = xr.Dataset(data_vars=data, coords=coords, attrs=base_attrs)
+    return SimulationResult(ds)

@@ -1,0 +1,81 @@
+"""One-line, user-facing messages for scenario problems.
+
+A scenario error names the file, the key path and what is allowed, in one line,
+so that a user who mistyped a value sees at once what to fix.
+"""
+
+from __future__ import annotations
+
+import difflib
+from collections.abc import Iterable
+
+from pydantic import BaseModel, ValidationError
+
+__all__ = ["ScenarioError", "format_validation_error"]
+
+
+class ScenarioError(ValueError):
+    """A scenario that cannot be run; ``str(exc)`` is a one-line message."""
+
+
+def _allowed_keys(model: type[BaseModel], path: Iterable[str | int]) -> list[str]:
+    """Field names of the section at ``path`` (for did-you-mean suggestions)."""
+    current: type[BaseModel] | None = model
+    for part in path:
+        if current is None or not isinstance(part, str):
+            return []
+        field = current.model_fields.get(part)
+        if field is None:
+            return []
+        annotation = field.annotation
+        candidates = getattr(annotation, "__args__", (annotation,))
+        current = next(
+            (c for c in candidates if isinstance(c, type) and issubclass(c, BaseModel)), None
+        )
+    return list(current.model_fields) if current is not None else []
+
+
+def _describe(model: type[BaseModel], path: tuple) -> str:
+    """The field's documented unit and range, when the schema has it."""
+    current: type[BaseModel] | None = model
+    field = None
+    for part in path:
+        if current is None or not isinstance(part, str):
+            return ""
+        field = current.model_fields.get(part)
+        if field is None:
+            return ""
+        candidates = getattr(field.annotation, "__args__", (field.annotation,))
+        current = next(
+            (c for c in candidates if isinstance(c, type) and issubclass(c, BaseModel)), None
+        )
+    return field.description or "" if field is not None else ""
+
+
+def format_validation_error(exc: ValidationError, model: type[BaseModel], source: str) -> str:
+    """Turn the first pydantic error into ``source: key.path: problem (allowed: ...)``."""
+    errors = exc.errors(include_url=False)
+    # an unknown key usually explains a "missing" one (a typo): report it first
+    err = next((e for e in errors if e["type"] == "extra_forbidden"), errors[0])
+    loc = tuple(p for p in err["loc"] if p not in ("function-after",))
+    key = ".".join(str(p) for p in loc) or "(top level)"
+    kind = err["type"]
+    given = err.get("input")
+    if kind == "extra_forbidden":
+        allowed = _allowed_keys(model, loc[:-1])
+        guess = difflib.get_close_matches(str(loc[-1]), allowed, n=1)
+        hint = f"; did you mean '{guess[0]}'?" if guess else ""
+        where = ".".join(str(p) for p in loc[:-1]) or "the top level"
+        return f"{source}: unknown key '{key}'{hint} (allowed in {where}: {', '.join(allowed)})"
+    if kind == "missing":
+        desc = _describe(model, loc)
+        return f"{source}: {key} is missing" + (f" ({desc})" if desc else "")
+    if kind == "value_error":
+        msg = str(err["msg"]).removeprefix("Value error, ")
+        return f"{source}: {msg}"
+    desc = _describe(model, loc)
+    msg = err["msg"]
+    shown = repr(given) if not isinstance(given, dict | list) else type(given).__name__
+    if len(shown) > 60:
+        shown = shown[:57] + "..."
+    return f"{source}: {key}: {msg.lower()}, got {shown}" + (f" (expected {desc})" if desc else "")

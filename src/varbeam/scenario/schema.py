@@ -1,0 +1,363 @@
+"""Scenario files: the TOML schema, its validation, and the mapping onto the model.
+
+A scenario is what a user writes; :meth:`Scenario.to_model` turns it into the
+:class:`~varbeam.model.BeamModel` that the formulation consumes. All quantities
+are SI: m, kg, s, Pa, rad.
+
+Every section rejects unknown keys and non-finite numbers; the ranges are in the
+field descriptions, and :func:`varbeam.scenario.errors.format_validation_error`
+turns a failure into one line that names the key path and the allowed range.
+"""
+
+from __future__ import annotations
+
+import itertools
+import math
+from typing import Annotated, Literal
+
+from pydantic import BaseModel, ConfigDict, Field, model_validator
+
+from ..model import (
+    Beam,
+    BeamModel,
+    ConstantRate,
+    HubSupport,
+    InitialState,
+    PinSupport,
+    Profile,
+    RayleighDamping,
+    SmoothRamp,
+    SpinUp,
+    Tabulated,
+    TipBody,
+    TipMass,
+)
+
+__all__ = ["MAX_ELEMENTS", "Scenario"]
+
+MAX_ELEMENTS = 5000
+
+Positive = Annotated[float, Field(gt=0.0)]
+NonNegative = Annotated[float, Field(ge=0.0)]
+
+
+class Section(BaseModel):
+    """Common settings: unknown keys, NaN and infinity are refused."""
+
+    model_config = ConfigDict(extra="forbid", frozen=True, allow_inf_nan=False, strict=False)
+
+    def _only(self, kind: str, allowed: set[str], prefix: str) -> None:
+        """Refuse keys that the chosen ``kind`` does not use (they would be ignored).
+
+        A key set to its default value is accepted: written-out defaults (as in
+        the provenance TOML) change nothing.
+        """
+        for name in sorted(self.model_fields_set - allowed - {"kind"}):
+            if getattr(self, name) != type(self).model_fields[name].default:
+                raise ValueError(f"{prefix}.{name} is not used with kind = '{kind}'")
+
+
+class BeamSection(Section):
+    """[beam]: material and cross-section (SI units)."""
+
+    length: Positive | None = Field(None, description="initial length L0, m, > 0")
+    density: Positive = Field(description="mass density, kg/m^3, > 0")
+    youngs_modulus: Positive = Field(description="Young's modulus, Pa, > 0")
+    radius: Positive | None = Field(None, description="radius of a solid circular section, m")
+    area: Positive | None = Field(None, description="cross-section area, m^2")
+    second_moment: Positive | None = Field(None, description="second moment of area, m^4")
+    rayleigh_mass: NonNegative = Field(0.0, description="mass-proportional damping, 1/s, >= 0")
+    rayleigh_stiffness: NonNegative = Field(
+        0.0, description="stiffness-proportional damping, s, >= 0"
+    )
+
+    @model_validator(mode="after")
+    def _section(self) -> BeamSection:
+        if self.radius is not None:
+            if self.area is not None or self.second_moment is not None:
+                raise ValueError("give either beam.radius or beam.area and beam.second_moment")
+        elif self.area is None or self.second_moment is None:
+            raise ValueError("beam needs radius, or both area and second_moment")
+        return self
+
+    def to_beam(self) -> Beam:
+        damping = RayleighDamping(self.rayleigh_mass, self.rayleigh_stiffness)
+        if self.radius is not None:
+            return Beam.circular(self.radius, self.density, self.youngs_modulus, damping)
+        return Beam(self.density, self.youngs_modulus, self.area, self.second_moment, damping)
+
+
+class LengthProfileSection(Section):
+    """[length_profile]: L(t)."""
+
+    kind: Literal["constant_rate", "smooth_ramp", "table"] = "constant_rate"
+    rate: float | None = Field(None, description="dL/dt, m/s (constant_rate)")
+    target_length: Positive | None = Field(None, description="length after the ramp, m")
+    duration: Positive | None = Field(None, description="ramp duration, s, > 0")
+    start: NonNegative = Field(0.0, description="ramp start time, s, >= 0")
+    times: list[float] | None = Field(None, description="table times, s, increasing, from 0")
+    lengths: list[Positive] | None = Field(None, description="table lengths, m, > 0")
+    min_length: Positive = Field(1e-3, description="smallest admissible length, m, > 0")
+    on_min_length: Literal["error", "stop"] = Field(
+        "error", description="refuse the run, or stop it cleanly when L reaches min_length"
+    )
+
+    @model_validator(mode="after")
+    def _kind(self) -> LengthProfileSection:
+        common = {"min_length", "on_min_length"}
+        p = "length_profile"
+        if self.kind == "constant_rate":
+            self._only(self.kind, common | {"rate"}, p)
+            if self.rate is None:
+                raise ValueError("length_profile.rate is required with kind = 'constant_rate'")
+        elif self.kind == "smooth_ramp":
+            self._only(self.kind, common | {"target_length", "duration", "start"}, p)
+            if self.target_length is None or self.duration is None:
+                raise ValueError(
+                    "length_profile needs target_length and duration with kind = 'smooth_ramp'"
+                )
+        else:
+            self._only(self.kind, common | {"times", "lengths"}, p)
+            _check_table(self.times, self.lengths, "length_profile", "lengths")
+        return self
+
+    def to_profile(self, initial_length: float) -> Profile:
+        if self.kind == "constant_rate":
+            return ConstantRate(initial_length, float(self.rate))
+        if self.kind == "smooth_ramp":
+            return SmoothRamp(initial_length, self.target_length, self.duration, self.start)
+        return Tabulated(tuple(self.times), tuple(self.lengths))
+
+
+def _check_table(times: list[float] | None, values: list[float] | None, p: str, name: str) -> None:
+    if times is None or values is None:
+        raise ValueError(f"{p} needs times and {name} with kind = 'table'")
+    if len(times) < 2 or len(times) != len(values):
+        raise ValueError(f"{p}.times and {p}.{name} must have the same length >= 2")
+    increasing = all(b > a for a, b in itertools.pairwise(times))
+    if any(not math.isfinite(t) for t in times) or not increasing:
+        raise ValueError(f"{p}.times must be finite and strictly increasing")
+    if times[0] != 0.0:
+        raise ValueError(f"{p}.times must start at 0 s, got {times[0]}")
+
+
+class AngleProfileSection(Section):
+    """[support.angle]: prescribed hub angle theta(t) (rad)."""
+
+    kind: Literal["spin_up", "constant_rate", "smooth_ramp", "table"] = "spin_up"
+    initial: float = Field(0.0, description="theta(0), rad")
+    final_rate: float | None = Field(None, description="rate after spin-up, rad/s")
+    duration: Positive | None = Field(None, description="spin-up or ramp duration, s, > 0")
+    rate: float | None = Field(None, description="constant rate, rad/s")
+    target: float | None = Field(None, description="angle after the ramp, rad")
+    start: NonNegative = Field(0.0, description="ramp start time, s")
+    times: list[float] | None = Field(None, description="table times, s")
+    angles: list[float] | None = Field(None, description="table angles, rad")
+
+    @model_validator(mode="after")
+    def _kind(self) -> AngleProfileSection:
+        p = "support.angle"
+        if self.kind == "spin_up":
+            self._only(self.kind, {"initial", "final_rate", "duration"}, p)
+            if self.final_rate is None or self.duration is None:
+                raise ValueError("support.angle needs final_rate and duration (spin_up)")
+        elif self.kind == "constant_rate":
+            self._only(self.kind, {"initial", "rate"}, p)
+            if self.rate is None:
+                raise ValueError("support.angle.rate is required with kind = 'constant_rate'")
+        elif self.kind == "smooth_ramp":
+            self._only(self.kind, {"initial", "target", "duration", "start"}, p)
+            if self.target is None or self.duration is None:
+                raise ValueError("support.angle needs target and duration (smooth_ramp)")
+        else:
+            self._only(self.kind, {"times", "angles"}, p)
+            _check_table(self.times, self.angles, p, "angles")
+        return self
+
+    def to_profile(self) -> Profile:
+        if self.kind == "spin_up":
+            return SpinUp(self.initial, float(self.final_rate), float(self.duration))
+        if self.kind == "constant_rate":
+            return ConstantRate(self.initial, float(self.rate))
+        if self.kind == "smooth_ramp":
+            return SmoothRamp(self.initial, float(self.target), float(self.duration), self.start)
+        return Tabulated(tuple(self.times), tuple(self.angles))
+
+
+class SupportSection(Section):
+    """[support]: pin (theta free) or hub (theta prescribed by [support.angle])."""
+
+    kind: Literal["pin", "hub"] = "pin"
+    angle: AngleProfileSection | None = None
+
+    @model_validator(mode="after")
+    def _kind(self) -> SupportSection:
+        if self.kind == "hub" and self.angle is None:
+            raise ValueError("support.kind = 'hub' needs a [support.angle] table")
+        if self.kind == "pin" and self.angle is not None:
+            raise ValueError("support.angle is only used with support.kind = 'hub'")
+        return self
+
+
+class InitialSection(Section):
+    """[initial]: body angle and rate at t = 0 (beam straight, undeformed)."""
+
+    theta: float = Field(0.0, description="theta(0), rad")
+    theta_rate: float = Field(0.0, description="dtheta/dt at t = 0, rad/s")
+
+
+class MeshSection(Section):
+    """[mesh]: number of equal elements."""
+
+    elements: int = Field(5, ge=1, le=MAX_ELEMENTS, description="element count, 1..5000")
+
+
+class LoadsSection(Section):
+    """[loads]: gravity and an optional tip point mass."""
+
+    gravity: tuple[float, float] = Field((0.0, -9.81), description="gravity vector, m/s^2")
+    tip_mass: NonNegative = Field(0.0, description="point mass at the tip, kg, >= 0")
+
+
+class TipBodySection(Section):
+    """[tip_body]: a rigid body on a pin at the tip."""
+
+    mass: Positive = Field(description="mass, kg, > 0")
+    inertia: Positive = Field(description="inertia about the centre of mass, kg m^2, > 0")
+    offset: NonNegative = Field(description="tip pin to centre of mass, m, >= 0")
+    angle: float = Field(-math.pi / 2, description="initial angle of pin-to-centre line, rad")
+    angular_velocity: float = Field(0.0, description="initial angular velocity, rad/s")
+
+
+class ReductionSection(Section):
+    """[reduction]: none, or Craig-Bampton with a number of modes per family."""
+
+    method: Literal["none", "craig-bampton"] = "none"
+    bending_modes: int = Field(1, ge=0, description="fixed-interface bending modes, >= 0")
+    axial_modes: int = Field(0, ge=0, description="fixed-interface axial modes, >= 0")
+    cutoff_frequency: Positive | None = Field(
+        None, description="keep the modes below this frequency at the initial length, rad/s"
+    )
+
+
+class SolverSection(Section):
+    """[solver]: time integration."""
+
+    t_end: Positive = Field(5.0, description="end time, s, > 0")
+    step: Positive = Field(1e-3, description="step (fixed) or first step (adaptive), s, > 0")
+    method: Literal["generalized-alpha", "radau"] = "generalized-alpha"
+    rho_inf: float = Field(0.9, ge=0.0, le=1.0, description="spectral radius, 0..1")
+    adaptive: bool = False
+    rtol: Positive = Field(1e-4, description="relative tolerance (adaptive, radau)")
+    atol: Positive = Field(1e-6, description="absolute tolerance, m or rad")
+    max_step: Positive = Field(0.05, description="largest step, s")
+    newton_tol: Positive = Field(1e-10, description="Newton increment tolerance")
+    backend: Literal["compiled", "reference"] = "compiled"
+
+
+class OutputSection(Section):
+    """[output]: sampling of the results."""
+
+    interval: Positive = Field(0.01, description="output interval, s, > 0")
+    snapshots: list[float] = Field(default_factory=list, description="shape times, s")
+    stations: int = Field(51, ge=2, le=10001, description="stations along the beam, 2..10001")
+
+
+class Scenario(Section):
+    """A complete scenario file."""
+
+    name: str = ""
+    description: str = ""
+    beam: BeamSection
+    length_profile: LengthProfileSection = Field(
+        default_factory=lambda: LengthProfileSection(kind="constant_rate", rate=0.0)
+    )
+    support: SupportSection = Field(default_factory=SupportSection)
+    initial: InitialSection = Field(default_factory=InitialSection)
+    mesh: MeshSection = Field(default_factory=MeshSection)
+    loads: LoadsSection = Field(default_factory=LoadsSection)
+    tip_body: TipBodySection | None = None
+    reduction: ReductionSection = Field(default_factory=ReductionSection)
+    solver: SolverSection = Field(default_factory=SolverSection)
+    output: OutputSection = Field(default_factory=OutputSection)
+
+    @model_validator(mode="after")
+    def _consistent(self) -> Scenario:
+        lp, s, o = self.length_profile, self.solver, self.output
+        if lp.kind == "table":
+            if (
+                self.beam.length is not None
+                and abs(self.beam.length - lp.lengths[0]) > 1e-12 * (lp.lengths[0])
+            ):
+                raise ValueError(
+                    f"beam.length ({self.beam.length} m) differs from the table's first length "
+                    f"({lp.lengths[0]} m)"
+                )
+            if lp.times[-1] < s.t_end:
+                raise ValueError(
+                    f"length_profile.times ends at {lp.times[-1]} s, "
+                    f"before solver.t_end = {s.t_end} s"
+                )
+        elif self.beam.length is None:
+            raise ValueError("beam.length is required (initial length L0, m, > 0)")
+        angle = self.support.angle
+        if angle is not None and angle.kind == "table" and angle.times[-1] < s.t_end:
+            raise ValueError(
+                f"support.angle.times ends at {angle.times[-1]} s, "
+                f"before solver.t_end = {s.t_end} s"
+            )
+        if s.step >= s.t_end:
+            raise ValueError(f"solver.step must be < solver.t_end = {s.t_end} s, got {s.step}")
+        if o.interval > s.t_end:
+            raise ValueError(f"output.interval must be <= solver.t_end = {s.t_end} s")
+        for t in o.snapshots:
+            if not (0.0 <= t <= s.t_end):
+                raise ValueError(f"output.snapshots: {t} s is outside [0, {s.t_end}] s")
+        if self.tip_body is not None and self.loads.tip_mass > 0.0:
+            raise ValueError("use either loads.tip_mass or [tip_body], not both")
+        if self.tip_body is not None and self.tip_body.offset == 0.0:
+            pass  # a body centred on the pin is fine: it only adds rotary inertia
+        length0 = self.initial_length
+        if lp.min_length >= length0:
+            raise ValueError(
+                f"length_profile.min_length ({lp.min_length} m) must be below the initial length "
+                f"({length0} m)"
+            )
+        return self
+
+    @property
+    def initial_length(self) -> float:
+        """L(0) (m)."""
+        lp = self.length_profile
+        return float(lp.lengths[0]) if lp.kind == "table" else float(self.beam.length)
+
+    def to_model(self) -> BeamModel:
+        """The physical model this scenario describes."""
+        support = (
+            HubSupport(self.support.angle.to_profile())
+            if self.support.kind == "hub"
+            else PinSupport()
+        )
+        tip = None
+        if self.tip_body is not None:
+            tb = self.tip_body
+            tip = TipBody(tb.mass, tb.inertia, tb.offset, tb.angle, tb.angular_velocity)
+        elif self.loads.tip_mass > 0.0:
+            tip = TipMass(self.loads.tip_mass)
+        return BeamModel(
+            beam=self.beam.to_beam(),
+            length=self.length_profile.to_profile(self.initial_length),
+            support=support,
+            elements=self.mesh.elements,
+            gravity=tuple(self.loads.gravity),
+            tip=tip,
+            initial=InitialState(self.initial.theta, self.initial.theta_rate),
+            min_length=self.length_profile.min_length,
+        )
+
+    def to_toml(self) -> str:
+        """The scenario as TOML text (defaults written out), for provenance."""
+        import tomli_w
+
+        data = self.model_dump(mode="json", exclude_none=True)
+        return tomli_w.dumps(data)

@@ -1,0 +1,121 @@
+"""Scenario files: built-ins, round trip, and one-line errors for bad input."""
+
+import math
+
+import pytest
+
+from varbeam.model import ConstantRate, HubSupport, PinSupport, SmoothRamp, Tabulated, TipBody
+from varbeam.scenario import ScenarioError, builtin_names, load_scenario, parse_scenario
+
+MINIMAL = """
+[beam]
+length = 1.0
+density = 2000.0
+youngs_modulus = 2.0e8
+radius = 0.03
+"""
+
+
+def test_builtins_are_the_papers_cases():
+    assert {"spaghetti", "reverse-spaghetti"} <= set(builtin_names())
+    for name, rate in (("spaghetti", 0.1), ("reverse-spaghetti", -0.1)):
+        sc = load_scenario(name)
+        model = sc.to_model()
+        assert isinstance(model.length, ConstantRate) and model.length.rate == rate
+        assert model.initial.theta == pytest.approx(-5 * math.pi / 12)
+        assert model.elements == 5 and sc.solver.t_end == 5.0
+        assert model.beam.area == pytest.approx(math.pi * 0.03**2)
+        assert model.beam.second_moment == pytest.approx(math.pi * 0.03**4 / 4)
+        assert isinstance(model.support, PinSupport)
+
+
+def test_toml_round_trip():
+    sc = load_scenario("spaghetti")
+    again = parse_scenario(sc.to_toml())
+    assert again == sc
+
+
+def test_defaults_and_alternatives():
+    sc = parse_scenario(MINIMAL)
+    assert sc.to_model().length.rate == 0.0
+    text = (
+        MINIMAL.replace("radius = 0.03", "area = 1e-3\nsecond_moment = 2e-8")
+        + """
+[length_profile]
+kind = "smooth_ramp"
+target_length = 2.0
+duration = 3.0
+[support]
+kind = "hub"
+[support.angle]
+kind = "spin_up"
+final_rate = 4.0
+duration = 10.0
+[tip_body]
+mass = 2.0
+inertia = 0.01
+offset = 0.1
+"""
+    )
+    model = parse_scenario(text).to_model()
+    assert isinstance(model.length, SmoothRamp) and model.beam.area == 1e-3
+    assert isinstance(model.support, HubSupport) and isinstance(model.tip, TipBody)
+    table = (
+        MINIMAL.replace("length = 1.0\n", "")
+        + """
+[length_profile]
+kind = "table"
+times = [0.0, 1.0, 6.0]
+lengths = [1.0, 1.2, 0.9]
+"""
+    )
+    assert isinstance(parse_scenario(table).to_model().length, Tabulated)
+
+
+@pytest.mark.parametrize(
+    "edit, message",
+    [
+        (("density = 2000.0", "density = -5.0"), "beam.density: input should be greater than 0"),
+        (("density = 2000.0", "density = nan"), "beam.density"),
+        (("density = 2000.0", "densty = 2000.0"), "did you mean 'density'"),
+        (("radius = 0.03", "radius = 0.03\narea = 1.0"), "either beam.radius or"),
+        (("[beam]", "[mesh]\nelements = 0\n[beam]"), "mesh.elements"),
+        (("[beam]", "[mesh]\nelements = 100000\n[beam]"), "less than or equal to 5000"),
+        (
+            ("[beam]", "[solver]\nt_end = 1.0\n[output]\nsnapshots = [2.0]\n[beam]"),
+            "outside [0, 1.0] s",
+        ),
+        (("[beam]", '[length_profile]\nkind = "constant_rate"\n[beam]'), "rate is required"),
+        (
+            ("[beam]", "[length_profile]\nrate = 0.1\nduration = 3.0\n[beam]"),
+            "duration is not used",
+        ),
+        (("[beam]", '[support]\nkind = "hub"\n[beam]'), "needs a [support.angle]"),
+        (
+            ("[beam]", "[tip_body]\nmass = 1.0\ninertia = -1.0\noffset = 0.1\n[beam]"),
+            "tip_body.inertia",
+        ),
+        (("[beam]", "[loads]\ngravity = [0.0]\n[beam]"), "loads.gravity"),
+    ],
+)
+def test_bad_input_gives_one_line_naming_the_field(edit, message):
+    old, new = edit
+    with pytest.raises(ScenarioError) as info:
+        parse_scenario(MINIMAL.replace(old, new, 1), "case.toml")
+    text = str(info.value)
+    assert "\n" not in text and text.startswith("case.toml: ")
+    assert message in text
+
+
+def test_malformed_and_binary_files(tmp_path):
+    bad = tmp_path / "bad.toml"
+    bad.write_text("[beam\nlength = ")
+    with pytest.raises(ScenarioError, match="malformed TOML"):
+        load_scenario(bad)
+    bad.write_bytes(b"\xff\xfe\x00garbage")
+    with pytest.raises(ScenarioError, match="not a UTF-8"):
+        load_scenario(bad)
+    with pytest.raises(ScenarioError, match="no such scenario file"):
+        load_scenario(tmp_path / "missing.toml")
+    with pytest.raises(ScenarioError, match="no built-in scenario 'spagetti'"):
+        load_scenario("spagetti")
