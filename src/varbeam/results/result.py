@@ -218,7 +218,7 @@ def build_result(
             freq if t.size else np.zeros((0, omega0.size)),
             {
                 "units": "rad/s",
-                "long_name": "frequency of each retained fixed-interface mode at the current length",
+                "long_name": "frequency of each retained fixed-interface mode at the current L",
             },
         )
         coords["mode"] = ("mode", np.arange(1, omega0.size + 1))
