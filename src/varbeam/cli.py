@@ -58,12 +58,10 @@ def _load(name_or_file: str, modes: str | None):
     return scenario
 
 
-def _run_with_progress(scenario, label: str):
+def _with_progress(label: str, t_end: float, work):
+    """Run ``work(progress_callback)`` under a progress bar on stderr."""
     from rich.progress import BarColumn, Progress, TextColumn, TimeElapsedColumn
 
-    from .simulation import simulate
-
-    t_end = scenario.solver.t_end
     columns = (
         TextColumn("[bold]{task.description}"),
         BarColumn(),
@@ -72,7 +70,7 @@ def _run_with_progress(scenario, label: str):
     )
     with Progress(*columns, console=_stderr(), transient=True) as bar:
         task = bar.add_task(label, total=t_end)
-        return simulate(scenario, progress=lambda t: bar.update(task, completed=t))
+        return work(lambda t: bar.update(task, completed=t))
 
 
 def _summary(result) -> None:
@@ -109,32 +107,77 @@ def run(
     modes: Annotated[
         str | None, typer.Option("--modes", help="Craig-Bampton modes B[,A] (0: full model)")
     ] = None,
+    checkpoint_every: Annotated[
+        float | None,
+        typer.Option("--checkpoint-every", help="store the integrator state every T s (sim.)"),
+    ] = None,
+    flush_every: Annotated[
+        float, typer.Option("--flush-every", help="rewrite OUTPUT.partial every S wall seconds")
+    ] = 5.0,
     debug: Annotated[bool, typer.Option("--debug", help="show tracebacks")] = False,
 ) -> None:
     """Run a scenario and write its results."""
     from .scenario import ScenarioError
+    from .simulation import simulate
 
     try:
+        if flush_every <= 0.0:
+            raise ValueError(f"--flush-every must be > 0 s, got {flush_every}")
         sc = _load(scenario, modes)
-        result = _run_with_progress(sc, sc.name or "run")
-    except (ScenarioError, ValueError) as exc:
+        result = _with_progress(
+            sc.name or "run",
+            sc.solver.t_end,
+            lambda progress: simulate(
+                sc, progress, output=output, checkpoint_every=checkpoint_every,
+                flush_every=flush_every,
+            ),
+        )
+    except (ScenarioError, ValueError, OSError) as exc:
         _fail(str(exc), debug)
+    _finish(result, output, csv, plot, sc.name or "run")
+
+
+def _finish(result, output: Path | None, csv: Path | None, plot: Path | None, name: str) -> None:
+    """Summary, CSV and figures after a run (the NetCDF file is already written)."""
     _summary(result)
-    written = []
-    if output is not None:
-        written.append(result.to_netcdf(output))
+    written = [output] if output is not None else []
     if csv is not None:
         written.append(result.to_csv(csv))
     if plot is not None:
         from .plotting import write_figures
 
-        written.extend(write_figures(result, plot, sc.name or "run"))
+        written.extend(write_figures(result, plot, name))
     con = _stderr()
     for path in written:
         con.print(f"  wrote {path}", highlight=False)
     if not result.complete:
         con.print(f"[bold yellow]incomplete:[/] {result.message}", highlight=False)
         raise typer.Exit(EXIT_INCOMPLETE)
+
+
+@app.command()
+def resume(
+    output: Annotated[Path, typer.Argument(help="the run's output file RUN.nc")],
+    csv: Annotated[Path | None, typer.Option("--csv", help="write the time series as CSV")] = None,
+    plot: Annotated[Path | None, typer.Option("--plot", help="write Figures 3 and 4 here")] = None,
+    flush_every: Annotated[
+        float, typer.Option("--flush-every", help="rewrite OUTPUT.partial every S wall seconds")
+    ] = 5.0,
+    debug: Annotated[bool, typer.Option("--debug", help="show tracebacks")] = False,
+) -> None:
+    """Continue a killed or interrupted run from its last checkpoint."""
+    from .results.recorder import load_checkpoint
+    from .scenario import ScenarioError, parse_scenario
+    from .simulation import resume as resume_run
+
+    try:
+        t_end = parse_scenario(load_checkpoint(output).scenario_toml).solver.t_end
+        result = _with_progress(
+            output.name, t_end, lambda progress: resume_run(output, progress, flush_every)
+        )
+    except (ScenarioError, ValueError, OSError) as exc:
+        _fail(str(exc), debug)
+    _finish(result, output, csv, plot, str(result.dataset.attrs.get("scenario_name") or "run"))
 
 
 @app.command()

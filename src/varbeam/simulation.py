@@ -8,9 +8,13 @@ Each arrow is one function here; each stage lives in its own subpackage.
 
 from __future__ import annotations
 
+import contextlib
+import signal
+import threading
 import warnings
 from collections.abc import Callable
 from dataclasses import dataclass
+from pathlib import Path
 
 import numpy as np
 
@@ -23,15 +27,20 @@ from .integrate import (
     GeneralizedAlphaOptions,
     MinimalRadau,
     RadauOptions,
+    RawSolution,
     Stepper,
+    StopIntegration,
     integrate,
 )
 from .model import BeamModel, HubSupport
+from .results.recorder import RunRecorder, load_checkpoint
 from .results.result import SimulationResult, build_result
 from .scenario import Scenario, ScenarioError
 
 __all__ = [
+    "DivergenceGuard",
     "Discretisation",
+    "resume",
     "build_system",
     "make_stepper",
     "output_times",
@@ -206,9 +215,170 @@ def make_stepper(system: AssembledSystem, scenario: Scenario, t_end: float) -> S
     return GeneralizedAlpha(system, 0.0, q0, v0, options)
 
 
+class DivergenceGuard:
+    """Stops a run whose kinetic energy explodes (an :class:`~varbeam.integrate.Observer`).
+
+    The energy scale of the problem is the initial total energy plus the work
+    gravity can do over the longest beam, plus the kinetic energy that a hub could
+    give the beam at its peak rate; a kinetic energy above ``factor`` times that
+    scale cannot be physical and stops the run with the time, the step and the
+    likely cause.
+    """
+
+    def __init__(self, system: AssembledSystem, t_end: float, factor: float = 1e4):
+        from .results.recovery import energies
+
+        self._energies = energies
+        self.system = system
+        model = system.model
+        q0, v0 = system.initial_state()
+        e0 = energies(system, np.array([0.0]), q0[None, :], v0[None, :])
+        total0 = abs(sum(float(v[0]) for v in e0.values()))
+        times = np.linspace(0.0, t_end, 201)
+        longest = max(model.length.value(float(t)) for t in times)
+        mass = model.beam.mass_per_length * longest + model.tip_mass
+        g = float(np.hypot(*model.gravity))
+        scale = total0 + mass * g * longest + 1.0
+        if isinstance(model.support, HubSupport):
+            rate = max(abs(model.support.angle.rate(float(t))) for t in times)
+            scale += 0.5 * mass * (rate * longest) ** 2
+        self.limit = factor * scale
+        self.factor = factor
+
+    def next_stop(self, t: float) -> float | None:
+        return None
+
+    def after_chunk(self, stepper: Stepper, times, samples) -> None:
+        kinetic = float(
+            self._energies(
+                self.system, np.array([stepper.t]), stepper.q[None, :], stepper.v[None, :]
+            )["kinetic"][0]
+        )
+        if np.isfinite(kinetic) and kinetic <= self.limit:
+            return
+        h = getattr(stepper, "_last_h", None) or 0.0
+        hint = (
+            "a hub spinning this beam too fast (the linear FFRF beam has no geometric "
+            "stiffening)"
+            if isinstance(self.system.model.support, HubSupport)
+            else "a step too large for the motion (reduce solver.step or use "
+            "solver.adaptive = true) or an unstable parameter set"
+        )
+        raise StopIntegration(
+            f"the run is diverging: kinetic energy {kinetic:.3g} J at t = {stepper.t:.6g} s "
+            f"(step {h:.3g} s) exceeds {self.factor:g} times the energy scale of the problem; "
+            f"likely cause: {hint}"
+        )
+
+
+NEWTON_HINT = (
+    "; likely cause: the motion is too violent for the step (reduce solver.step or use "
+    "solver.adaptive = true), or an unstable model"
+)
+
+
+def _provenance(scenario: Scenario, notes: list[str]) -> dict:
+    return {
+        "varbeam_version": __version__,
+        "scenario_name": scenario.name,
+        "scenario": scenario.to_toml(),
+        "t_end_requested_s": float(scenario.solver.t_end),
+        "warnings": "; ".join(notes),
+    }
+
+
+def _run(
+    scenario: Scenario,
+    disc: Discretisation,
+    stepper: Stepper,
+    t_end: float,
+    stop_reason: str | None,
+    notes: list[str],
+    progress: Callable[[float], None] | None,
+    output: str | Path | None,
+    checkpoint_every: float | None,
+    flush_every: float,
+    previous: RawSolution | None = None,
+) -> SimulationResult:
+    """Integrate, record and post-process (shared by :func:`simulate` and :func:`resume`)."""
+    system = disc.system
+    attrs = _provenance(scenario, notes)
+    attrs["checkpoint_every_s"] = float(checkpoint_every or 0.0)
+    snapshots = np.asarray(scenario.output.snapshots, dtype=float)
+
+    def make_result(raw: RawSolution, series=None) -> SimulationResult:
+        return build_result(
+            system,
+            raw,
+            snapshots,
+            stations=scenario.output.stations,
+            attrs=attrs,
+            mode_frequencies=disc.mode_frequencies(),
+            series=series,
+        )
+
+    observers: list = [DivergenceGuard(system, t_end)]
+    recorder = None
+    if output is not None:
+        if checkpoint_every is not None and not hasattr(stepper, "state_dict"):
+            raise ScenarioError("checkpoints need solver.method = 'generalized-alpha'")
+        recorder = RunRecorder(
+            output,
+            system,
+            make_result,
+            flush_every=flush_every,
+            checkpoint_every=checkpoint_every,
+            previous=previous,
+            t_start=stepper.t,
+        )
+        observers.append(recorder)
+    elif checkpoint_every is not None:
+        raise ScenarioError("--checkpoint-every needs an output file (--output RUN.nc)")
+    with _terminate_as_interrupt():
+        raw = integrate(
+            stepper,
+            t_end,
+            output_times(scenario, t_end),
+            progress=progress,
+            observers=observers,
+            previous=previous,
+        )
+    if not raw.complete and raw.message.startswith("Newton"):
+        raw.message += NEWTON_HINT
+    if stop_reason is not None and raw.complete:
+        raw.complete = False
+        raw.message = stop_reason
+    series = recorder.series(raw) if recorder is not None else None
+    result = make_result(raw, series)
+    if recorder is not None:
+        with _terminate_as_interrupt():
+            recorder.finish(result, raw, stepper)
+    return result
+
+
+@contextlib.contextmanager
+def _terminate_as_interrupt():
+    """Treat SIGTERM like Ctrl-C while running, so a plain ``kill`` keeps the results."""
+    if threading.current_thread() is not threading.main_thread():
+        yield
+        return
+
+    def handler(signum, frame):
+        raise KeyboardInterrupt
+
+    old = signal.signal(signal.SIGTERM, handler)
+    try:
+        yield
+    finally:
+        signal.signal(signal.SIGTERM, old)
+
+
 def simulate(
     scenario: Scenario,
     progress: Callable[[float], None] | None = None,
+    output: str | Path | None = None,
+    checkpoint_every: float | None = None,
+    flush_every: float = 5.0,
 ) -> SimulationResult:
     """Run a scenario and return its results.
 
@@ -218,6 +388,15 @@ def simulate(
         A validated scenario (see :func:`varbeam.scenario.load_scenario`).
     progress : callable, optional
         Called with the simulated time (s) as the run advances.
+    output : path, optional
+        Write the results to this NetCDF file. While the run goes, ``output.partial``
+        is rewritten every ``flush_every`` wall seconds and at every checkpoint; the
+        final file is written atomically at the end.
+    checkpoint_every : float, optional
+        Store the integrator state every this many seconds of simulated time, so
+        that :func:`resume` can continue a killed run (needs ``output``).
+    flush_every : float
+        Wall-clock seconds between rewrites of the partial file.
 
     Returns
     -------
@@ -230,25 +409,38 @@ def simulate(
     t_end, stop_reason, notes = preflight(scenario, model)
     for note in notes:
         warnings.warn(note, stacklevel=2)
+    if checkpoint_every is not None and not checkpoint_every > 0.0:
+        raise ScenarioError(f"--checkpoint-every must be > 0 s, got {checkpoint_every}")
     disc = build_system(scenario, model)
-    system = disc.system
-    stepper = make_stepper(system, scenario, t_end)
-    raw = integrate(stepper, t_end, output_times(scenario, t_end), progress=progress)
-    if stop_reason is not None and raw.complete:
-        raw.complete = False
-        raw.message = stop_reason
-    attrs = {
-        "varbeam_version": __version__,
-        "scenario_name": scenario.name,
-        "scenario": scenario.to_toml(),
-        "t_end_requested_s": float(scenario.solver.t_end),
-        "warnings": "; ".join(notes),
-    }
-    return build_result(
-        system,
-        raw,
-        np.asarray(scenario.output.snapshots, dtype=float),
-        stations=scenario.output.stations,
-        attrs=attrs,
-        mode_frequencies=disc.mode_frequencies(),
+    stepper = make_stepper(disc.system, scenario, t_end)
+    return _run(
+        scenario, disc, stepper, t_end, stop_reason, notes, progress, output,
+        checkpoint_every, flush_every,
+    )
+
+
+def resume(
+    path: str | Path,
+    progress: Callable[[float], None] | None = None,
+    flush_every: float = 5.0,
+) -> SimulationResult:
+    """Continue a killed or interrupted run from the last checkpoint in ``path``.
+
+    Reads ``path.partial`` (or ``path`` itself when the run ended incomplete), rebuilds
+    the system and the integrator from the stored scenario and state, integrates to
+    the end and writes the final ``path``. The result holds the whole run from t = 0.
+    """
+    from .scenario import parse_scenario
+
+    ck = load_checkpoint(path)
+    scenario = parse_scenario(ck.scenario_toml, f"{path} (stored scenario)")
+    model = scenario.to_model()
+    t_end, stop_reason, notes = preflight(scenario, model)
+    disc = build_system(scenario, model)
+    stepper = make_stepper(disc.system, scenario, t_end)
+    stepper.load_state_dict(ck.state)
+    every = ck.attrs.get("checkpoint_every_s")
+    return _run(
+        scenario, disc, stepper, t_end, stop_reason, notes, progress, path,
+        float(every) if every else None, flush_every, previous=ck.raw,
     )

@@ -5,8 +5,8 @@ One abstract :class:`Stepper` (:mod:`.base`), one method per module
 (:mod:`.driver`) that samples output and keeps partial results.
 """
 
-from .base import IntegratorStats, StepFailure, Stepper
-from .driver import RawSolution, integrate
+from .base import IntegratorStats, StepFailure, Stepper, StopIntegration
+from .driver import Observer, RawSolution, integrate
 from .generalized_alpha import GeneralizedAlpha, GeneralizedAlphaOptions
 from .radau_minimal import MinimalRadau, RadauOptions
 
@@ -14,10 +14,12 @@ __all__ = [
     "GeneralizedAlpha",
     "GeneralizedAlphaOptions",
     "IntegratorStats",
+    "Observer",
     "MinimalRadau",
     "RadauOptions",
     "RawSolution",
     "StepFailure",
     "Stepper",
+    "StopIntegration",
     "integrate",
 ]

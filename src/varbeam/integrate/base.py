@@ -30,11 +30,15 @@ import numpy as np
 
 from ..formulation.system import AssembledSystem
 
-__all__ = ["IntegratorStats", "StepFailure", "Stepper"]
+__all__ = ["IntegratorStats", "StepFailure", "Stepper", "StopIntegration"]
 
 
 class StepFailure(RuntimeError):
     """No step could be taken from the current state (message says why)."""
+
+
+class StopIntegration(RuntimeError):
+    """An observer ended the run (for instance a divergence guard); message says why."""
 
 
 @dataclass

@@ -9,14 +9,15 @@ solution is marked incomplete, with the reason).
 from __future__ import annotations
 
 import time as _time
-from collections.abc import Callable
-from dataclasses import dataclass, field
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass, field, replace
+from typing import Protocol
 
 import numpy as np
 
-from .base import IntegratorStats, StepFailure, Stepper
+from .base import IntegratorStats, StepFailure, Stepper, StopIntegration
 
-__all__ = ["RawSolution", "integrate"]
+__all__ = ["Observer", "RawSolution", "integrate"]
 
 
 @dataclass
@@ -58,6 +59,47 @@ class RawSolution:
     residual_evaluations: int = 0
     jacobian_evaluations: int = 0
 
+    def head(self, t_max: float) -> RawSolution:
+        """The samples at times <= t_max (the part before a checkpoint)."""
+        keep = self.time <= t_max + 1e-12
+        return replace(
+            self,
+            time=self.time[keep],
+            q=self.q[keep],
+            v=self.v[keep],
+            a=self.a[keep],
+            lam=self.lam[keep],
+        )
+
+    def extended(self, later: RawSolution) -> RawSolution:
+        """This part followed by ``later`` (the continuation after a resume)."""
+        return replace(
+            later,
+            time=np.concatenate([self.time, later.time]),
+            q=np.concatenate([self.q, later.q]),
+            v=np.concatenate([self.v, later.v]),
+            a=np.concatenate([self.a, later.a]),
+            lam=np.concatenate([self.lam, later.lam]),
+            wall_time=self.wall_time + later.wall_time,
+            residual_evaluations=self.residual_evaluations + later.residual_evaluations,
+            jacobian_evaluations=self.jacobian_evaluations + later.jacobian_evaluations,
+        )
+
+
+class Observer(Protocol):
+    """Something that watches the integration between chunks (recorder, guards).
+
+    ``next_stop`` names a time at which the driver must return to Python (a
+    checkpoint), ``after_chunk`` sees the stepper and the samples of the chunk
+    just taken; it may raise :class:`~.base.StopIntegration` to end the run.
+    """
+
+    def next_stop(self, t: float) -> float | None: ...
+
+    def after_chunk(
+        self, stepper: Stepper, times: np.ndarray, samples: list[tuple[np.ndarray, ...]]
+    ) -> None: ...
+
 
 def integrate(
     stepper: Stepper,
@@ -65,55 +107,91 @@ def integrate(
     output_times: np.ndarray,
     progress: Callable[[float], None] | None = None,
     chunk: float | None = None,
+    observers: Sequence[Observer] = (),
+    previous: RawSolution | None = None,
+    wall_chunk: float = 0.1,
 ) -> RawSolution:
     """Advance ``stepper`` to ``t_end`` and sample the state at ``output_times``.
 
     Parameters
     ----------
     stepper : Stepper
-        A freshly constructed stepper (its state is the initial state).
+        The stepper, holding the state to start from.
     t_end : float
         End time (s).
     output_times : ndarray
-        Increasing sample times within [stepper.t, t_end] (s).
+        Increasing sample times (s); those not after the current time are sampled
+        from the current state (only when ``previous`` is None).
     progress : callable, optional
-        Called with the current time (s) every ``chunk`` of simulated time.
+        Called with the current time (s) after every chunk.
     chunk : float, optional
-        Simulated time (s) between returns to Python (default: 1/200 of the run).
+        Simulated time (s) between returns to Python. By default it adapts so that a
+        chunk takes about ``wall_chunk`` seconds of wall time (progress, Ctrl-C and
+        observers stay responsive, and fast runs pay almost no per-call overhead).
+    observers : sequence of Observer
+        Called after every chunk (see :class:`Observer`).
+    previous : RawSolution, optional
+        Samples already computed by an earlier, interrupted part of this run
+        (resume): they are prepended, and their wall time added.
+    wall_chunk : float
+        Target wall time of a chunk (s) for the adaptive chunk.
 
     Returns
     -------
     RawSolution
         Samples up to the last time reached; ``complete`` is False if a step
-        failed, the state became non-finite or the run was interrupted.
+        failed, the state became non-finite, an observer stopped the run or the
+        user interrupted it.
     """
     system = stepper.system
     counter0 = (system.counter.residuals, system.counter.jacobians)
     out_t = np.asarray(output_times, dtype=float)
     samples: list[tuple[np.ndarray, ...]] = []
     k = 0
-    while k < out_t.size and out_t[k] <= stepper.t + 1e-12:
-        samples.append((stepper.q.copy(), stepper.v.copy(), stepper.a.copy(), stepper.lam.copy()))
-        k += 1
+    if previous is None:
+        while k < out_t.size and out_t[k] <= stepper.t + 1e-12:
+            samples.append(
+                (stepper.q.copy(), stepper.v.copy(), stepper.a.copy(), stepper.lam.copy())
+            )
+            k += 1
+        for obs in observers:
+            obs.after_chunk(stepper, out_t[:k], list(samples))
+    else:
+        out_t = out_t[out_t > stepper.t + 1e-12]
     complete, message = True, f"reached t_end = {t_end:g} s"
-    # return to Python every `chunk` seconds of simulated time: progress, Ctrl-C
-    chunk = chunk if chunk is not None else max((t_end - stepper.t) / 200.0, 1e-9)
+    adaptive_chunk = chunk is None
+    span = max(t_end - stepper.t, 1e-9)
+    chunk = span / 200.0 if chunk is None else chunk
     start = _time.perf_counter()
     try:
         while stepper.t < t_end - 1e-12 * max(1.0, abs(t_end)):
             t_stop = min(t_end, stepper.t + chunk)
+            for obs in observers:
+                stop = obs.next_stop(stepper.t)
+                if stop is not None and stop > stepper.t:
+                    t_stop = min(t_stop, stop)
+            k0 = k
+            tic = _time.perf_counter()
             got = stepper.advance(t_stop, t_end, out_t[k:])
+            elapsed = _time.perf_counter() - tic
             samples.extend(got)
             k += len(got)
+            for obs in observers:
+                obs.after_chunk(stepper, out_t[k0:k], got)
             if progress is not None:
                 progress(stepper.t)
-    except StepFailure as exc:
+            if adaptive_chunk:
+                if elapsed < 0.5 * wall_chunk:
+                    chunk = min(2.0 * chunk, span)
+                elif elapsed > 2.0 * wall_chunk:
+                    chunk = max(0.5 * chunk, span * 1e-6)
+    except (StepFailure, StopIntegration) as exc:
         got = getattr(exc, "samples", [])
         samples.extend(got)
         k += len(got)
         complete, message = False, str(exc)
     except KeyboardInterrupt:
-        complete, message = False, f"interrupted by the user at t = {stepper.t:.6g} s"
+        complete, message = False, f"interrupted at t = {stepper.t:.6g} s"
     wall = _time.perf_counter() - start
     nq, nc = system.n_coordinates, system.n_multipliers
     times = out_t[: len(samples)]
@@ -122,7 +200,7 @@ def integrate(
     else:
         q = v = a = np.zeros((0, nq))
         lam = np.zeros((0, nc))
-    return RawSolution(
+    raw = RawSolution(
         time=np.array(times),
         q=q,
         v=v,
@@ -136,3 +214,4 @@ def integrate(
         residual_evaluations=system.counter.residuals - counter0[0],
         jacobian_evaluations=system.counter.jacobians - counter0[1],
     )
+    return raw if previous is None else previous.extended(raw)

@@ -122,6 +122,64 @@ class GeneralizedAlpha(Stepper):
         free[system.prescribed] = False
         self._error_mask = free
 
+    # -- checkpoints -----------------------------------------------------------
+    def state_dict(self) -> dict[str, np.ndarray]:
+        """The complete integrator state as named float arrays (for checkpoints).
+
+        Restoring it with :meth:`load_state_dict` into a stepper built from the
+        same system and options continues the integration bit for bit.
+        """
+        t0, q0, v0, a0, l0 = self._previous
+        stats = self.stats
+        counter = self.system.counter
+        return {
+            "t": np.array([self.t, self.t_previous, t0]),
+            "q": self.q.copy(),
+            "v": self.v.copy(),
+            "a": self.a.copy(),
+            "lam": self.lam.copy(),
+            "abar": self.abar.copy(),
+            "jerk": self._jerk.copy(),
+            "previous_q": q0.copy(),
+            "previous_v": v0.copy(),
+            "previous_a": a0.copy(),
+            "previous_lam": l0.copy(),
+            "step": np.array([self.h, np.nan if self._last_h is None else self._last_h]),
+            "counts": np.array(
+                [
+                    stats.steps,
+                    stats.rejected_steps,
+                    stats.newton_iterations,
+                    stats.newton_failures,
+                    stats.factorizations,
+                    counter.residuals,
+                    counter.jacobians,
+                ],
+                dtype=np.int64,
+            ),
+            "step_range": np.array([stats.smallest_step, stats.largest_step]),
+        }
+
+    def load_state_dict(self, state: dict[str, np.ndarray]) -> None:
+        """Restore a state saved by :meth:`state_dict`."""
+        t = np.asarray(state["t"], dtype=float)
+        self.t, self.t_previous = float(t[0]), float(t[1])
+        for name in ("q", "v", "a", "lam", "abar"):
+            setattr(self, name, np.array(state[name], dtype=float))
+        self._jerk = np.array(state["jerk"], dtype=float)
+        self._previous = (
+            float(t[2]),
+            *(np.array(state[f"previous_{k}"], dtype=float) for k in ("q", "v", "a", "lam")),
+        )
+        h, last_h = (float(x) for x in state["step"])
+        self.h = h
+        self._last_h = None if np.isnan(last_h) else last_h
+        c = [int(x) for x in state["counts"]]
+        s = self.stats
+        s.steps, s.rejected_steps, s.newton_iterations, s.newton_failures, s.factorizations = c[:5]
+        self.system.counter.residuals, self.system.counter.jacobians = c[5], c[6]
+        s.smallest_step, s.largest_step = (float(x) for x in state["step_range"])
+
     @property
     def settings(self) -> dict[str, float | str | bool]:
         o = self.options

@@ -136,6 +136,70 @@ def _series(values: np.ndarray, unit: str, description: str) -> xr.Variable:
     )
 
 
+def series_units(system: AssembledSystem) -> dict[str, tuple[str, str]]:
+    """Name -> (unit, description) of every time series this system's results hold."""
+    out = dict(TIME_SERIES)
+    if isinstance(system.model.support, HubSupport):
+        out.update(HUB_SERIES)
+    if isinstance(system.model.tip, TipBody):
+        out.update(TIP_BODY_SERIES)
+    return out
+
+
+def compute_series(
+    system: AssembledSystem,
+    t: np.ndarray,
+    q: np.ndarray,
+    v: np.ndarray,
+    a: np.ndarray,
+    lam: np.ndarray,
+) -> dict[str, np.ndarray]:
+    """The time series of :func:`series_units` at the samples (one row per time).
+
+    Each sample is post-processed on its own, so series of consecutive chunks can
+    be computed separately and concatenated (as the run recorder does).
+    """
+    names = series_units(system)
+    if t.size == 0:
+        return {name: np.zeros(0) for name in names}
+    lengths = np.array([system.length_state(float(s)) for s in t])
+    tip = recovery.tip_kinematics(system, t, q, v)
+    en = recovery.energies(system, t, q, v)
+    roots = recovery.root_loads(system, t, q)
+    power = [power_balance(system, *row) for row in zip(t, q, v, a, lam, strict=True)]
+    violation = np.array(
+        [np.max(np.abs(system.constraint(float(s), qq))) for s, qq in zip(t, q, strict=True)]
+    )
+    values = {
+        "theta": q[:, 2],
+        "theta_rate": v[:, 2],
+        "tip_x": tip["x"],
+        "tip_y": tip["y"],
+        "tip_u": tip["u"],
+        "tip_w": tip["w"],
+        "length": lengths[:, 0],
+        "length_rate": lengths[:, 1],
+        "energy_kinetic": en["kinetic"],
+        "energy_strain": en["strain"],
+        "energy_gravity": en["gravity"],
+        "power_feed": np.array([p["feed"] for p in power]),
+        "power_support": np.array([p["support"] for p in power]),
+        "constraint_violation": violation,
+        "pin_force_x": -lam[:, 0],
+        "pin_force_y": -lam[:, 1],
+        "root_moment": roots["moment"],
+        "root_axial_force": roots["axial_force"],
+    }
+    if "hub_torque" in names:
+        values["hub_torque"] = -lam[:, 2]
+    if "tip_body_angle" in names:
+        body = recovery.tip_body_position(system, t, q, v)
+        values["tip_body_angle"] = body["angle"]
+        values["tip_body_x"] = body["x"]
+        values["tip_body_y"] = body["y"]
+    return values
+
+
 def build_result(
     system: AssembledSystem,
     raw: RawSolution,
@@ -143,6 +207,7 @@ def build_result(
     stations: int = 51,
     attrs: dict | None = None,
     mode_frequencies: tuple[np.ndarray, np.ndarray] | None = None,
+    series: dict[str, np.ndarray] | None = None,
 ) -> SimulationResult:
     """Post-process a raw solution into a :class:`SimulationResult`.
 
@@ -162,51 +227,18 @@ def build_result(
         For a reduced model: frequencies at the initial length (rad/s) and their
         length exponents (2 for bending, 1 for axial); the result then holds
         ``mode_frequency(time, mode) = omega_k (L0 / L)^p_k``.
+    series : dict, optional
+        The time series of ``raw`` if already computed (:func:`compute_series`).
     """
-    t, q, v, a, lam = raw.time, raw.q, raw.v, raw.a, raw.lam
+    t, q = raw.time, raw.q
     model = system.model
-    data: dict[str, xr.Variable] = {}
-    if t.size:
-        lengths = np.array([system.length_state(float(s)) for s in t])
-        tip = recovery.tip_kinematics(system, t, q, v)
-        en = recovery.energies(system, t, q, v)
-        roots = recovery.root_loads(system, t, q)
-        power = [power_balance(system, *row) for row in zip(t, q, v, a, lam, strict=True)]
-        violation = np.array(
-            [np.max(np.abs(system.constraint(float(s), qq))) for s, qq in zip(t, q, strict=True)]
-        )
-        values = {
-            "theta": q[:, 2],
-            "theta_rate": v[:, 2],
-            "tip_x": tip["x"],
-            "tip_y": tip["y"],
-            "tip_u": tip["u"],
-            "tip_w": tip["w"],
-            "length": lengths[:, 0],
-            "length_rate": lengths[:, 1],
-            "energy_kinetic": en["kinetic"],
-            "energy_strain": en["strain"],
-            "energy_gravity": en["gravity"],
-            "power_feed": np.array([p["feed"] for p in power]),
-            "power_support": np.array([p["support"] for p in power]),
-            "constraint_violation": violation,
-            "pin_force_x": -lam[:, 0],
-            "pin_force_y": -lam[:, 1],
-            "root_moment": roots["moment"],
-            "root_axial_force": roots["axial_force"],
-        }
-    else:
-        values = {name: np.zeros(0) for name in TIME_SERIES}
-    for name, (unit, desc) in TIME_SERIES.items():
-        data[name] = _series(values[name], unit, desc)
-    if isinstance(model.support, HubSupport):
-        unit, desc = HUB_SERIES["hub_torque"]
-        data["hub_torque"] = _series(-lam[:, 2] if t.size else np.zeros(0), unit, desc)
-    if isinstance(model.tip, TipBody):
-        body = recovery.tip_body_position(system, t, q, v) if t.size else None
-        for name, key in (("tip_body_angle", "angle"), ("tip_body_x", "x"), ("tip_body_y", "y")):
-            unit, desc = TIP_BODY_SERIES[name]
-            data[name] = _series(body[key] if body else np.zeros(0), unit, desc)
+    values = series if series is not None else compute_series(
+        system, t, q, raw.v, raw.a, raw.lam
+    )
+    data: dict[str, xr.Variable] = {
+        name: _series(values[name], unit, desc)
+        for name, (unit, desc) in series_units(system).items()
+    }
 
     coords: dict[str, object] = {"time": ("time", t, {"units": "s", "long_name": "time"})}
     if mode_frequencies is not None:

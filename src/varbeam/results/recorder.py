@@ -1,0 +1,274 @@
+"""Writing results while the run goes, checkpoints, and resuming a killed run.
+
+During a run with an output file ``RUN.nc`` the :class:`RunRecorder` keeps a
+*partial* file ``RUN.nc.partial`` up to date: every ``flush_every`` seconds of wall
+time and at every checkpoint it rewrites it atomically (temporary file, then
+rename), so a crash, Ctrl-C or ``kill -9`` leaves a readable NetCDF file with
+everything up to the last flush, marked ``complete = 0``. A checkpoint adds the
+full integrator state, from which :func:`load_checkpoint` and
+:func:`varbeam.simulation.resume` continue the run; the resumed outputs hold the
+whole run from t = 0 and equal an uninterrupted run's bit for bit (the state is
+stored exactly and the step sequence does not depend on where the run stopped).
+
+At the end the final file is written atomically under its own name and the
+partial file removed: no half-written result ever has the final name.
+"""
+
+from __future__ import annotations
+
+import time as _time
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+import xarray as xr
+
+from ..formulation.system import AssembledSystem
+from ..integrate.driver import RawSolution
+from .result import SimulationResult, _atomic_write, build_result, compute_series
+
+__all__ = ["Checkpoint", "RunRecorder", "load_checkpoint", "partial_path", "write_result"]
+
+CHECKPOINT_PREFIX = "checkpoint_"
+
+
+def partial_path(path: str | Path) -> Path:
+    """Where the in-progress file of the output ``path`` lives."""
+    path = Path(path)
+    return path.with_name(path.name + ".partial")
+
+
+def _raw_variables(raw: RawSolution) -> dict[str, xr.Variable]:
+    """The sampled states (velocities, accelerations, multipliers) for resuming."""
+    return {
+        "generalized_velocities": xr.Variable(
+            ("time", "coordinate"), raw.v, {"units": "m/s or rad/s"}
+        ),
+        "generalized_accelerations": xr.Variable(
+            ("time", "coordinate"), raw.a, {"units": "m/s^2 or rad/s^2"}
+        ),
+        "multipliers": xr.Variable(
+            ("time", "multiplier"), raw.lam, {"units": "N or N m", "long_name": "lambda"}
+        ),
+    }
+
+
+def _checkpoint_variables(state: dict[str, np.ndarray]) -> dict[str, xr.Variable]:
+    return {
+        f"{CHECKPOINT_PREFIX}{k}": xr.Variable((f"{CHECKPOINT_PREFIX}{k}_index",), np.asarray(v))
+        for k, v in state.items()
+    }
+
+
+def write_result(
+    result: SimulationResult,
+    raw: RawSolution,
+    path: str | Path,
+    checkpoint: dict[str, np.ndarray] | None = None,
+) -> Path:
+    """Write a result atomically with its raw states (and a checkpoint, if given)."""
+    ds = result.dataset.assign(_raw_variables(raw))
+    if checkpoint is not None:
+        ds = ds.assign(_checkpoint_variables(checkpoint))
+        ds.attrs["checkpoint_time"] = float(checkpoint["t"][0])
+    return _atomic_write(Path(path), lambda tmp: ds.to_netcdf(tmp, engine="h5netcdf"))
+
+
+@dataclass
+class Checkpoint:
+    """What a result file holds for resuming (see :func:`load_checkpoint`)."""
+
+    scenario_toml: str
+    state: dict[str, np.ndarray]
+    raw: RawSolution
+    attrs: dict
+
+
+class RunRecorder:
+    """An :class:`~varbeam.integrate.Observer` that keeps the partial file up to date.
+
+    Parameters
+    ----------
+    path : Path
+        The final output file; the partial file is :func:`partial_path` of it.
+    system : AssembledSystem
+        The system being integrated.
+    make_result : callable
+        (raw, series) -> SimulationResult: post-processes samples into a result
+        with the run's snapshots and provenance.
+    flush_every : float
+        Wall-clock seconds between rewrites of the partial file.
+    checkpoint_every : float or None
+        Simulated seconds between checkpoints of the integrator state.
+    previous : RawSolution, optional
+        Samples of an earlier part of the run (resume).
+    """
+
+    def __init__(
+        self,
+        path: str | Path,
+        system: AssembledSystem,
+        make_result,
+        flush_every: float = 5.0,
+        checkpoint_every: float | None = None,
+        previous: RawSolution | None = None,
+        t_start: float = 0.0,
+    ):
+        self.path = Path(path)
+        self.partial = partial_path(path)
+        self.system = system
+        self.make_result = make_result
+        self.flush_every = flush_every
+        self.checkpoint_every = checkpoint_every
+        nq, nc = system.n_coordinates, system.n_multipliers
+        self._times: list[float] = []
+        self._samples: list[tuple[np.ndarray, ...]] = []
+        self._series: dict[str, list[np.ndarray]] = {}
+        self._done = 0  # samples whose series are computed
+        self._series_times = np.zeros(0)
+        self._previous = previous
+        if previous is not None:
+            self._times = list(previous.time)
+            self._samples = [
+                (previous.q[i], previous.v[i], previous.a[i], previous.lam[i])
+                for i in range(previous.time.size)
+            ]
+        self._empty = (np.zeros((0, nq)), np.zeros((0, nc)))
+        self._last_flush = _time.perf_counter()
+        self._wall_start = _time.perf_counter()
+        self._wall_before = 0.0 if previous is None else previous.wall_time
+        self.checkpoint: dict[str, np.ndarray] | None = None
+        self._next_checkpoint = (
+            None
+            if checkpoint_every is None
+            else checkpoint_every * (np.floor(t_start / checkpoint_every + 1e-9) + 1.0)
+        )
+
+    # -- Observer ------------------------------------------------------------
+    def next_stop(self, t: float) -> float | None:
+        return self._next_checkpoint
+
+    def after_chunk(self, stepper, times: np.ndarray, samples) -> None:
+        self._times.extend(float(x) for x in times)
+        self._samples.extend(samples)
+        due = self._next_checkpoint is not None and stepper.t >= self._next_checkpoint - 1e-12
+        if due:
+            self.checkpoint = stepper.state_dict()
+            elapsed = _time.perf_counter() - self._wall_start + self._wall_before
+            self.checkpoint["wall"] = np.array([elapsed])
+            while self._next_checkpoint <= stepper.t + 1e-12:
+                self._next_checkpoint += self.checkpoint_every
+        if due or _time.perf_counter() - self._last_flush >= self.flush_every:
+            self.flush(stepper)
+
+    # -- files -------------------------------------------------------------------
+    def raw(self, stepper=None) -> RawSolution:
+        """The samples recorded so far as a RawSolution (statistics from ``stepper``)."""
+        nq, nc = self.system.n_coordinates, self.system.n_multipliers
+        if self._samples:
+            q, v, a, lam = (np.array([s[i] for s in self._samples]) for i in range(4))
+        else:
+            q = v = a = np.zeros((0, nq))
+            lam = np.zeros((0, nc))
+        from ..integrate.base import IntegratorStats
+
+        stats = stepper.stats if stepper is not None else IntegratorStats()
+        return RawSolution(
+            time=np.array(self._times),
+            q=q,
+            v=v,
+            a=a,
+            lam=lam,
+            complete=False,
+            message="running (partial file)",
+            stats=stats,
+            wall_time=0.0,
+            settings=stepper.settings if stepper is not None else {},
+        )
+
+    def series(self, raw: RawSolution) -> dict[str, np.ndarray]:
+        """Time series of all samples, computing only those not done yet."""
+        n = raw.time.size
+        if self._done and not np.array_equal(raw.time[: self._done], self._series_times):
+            self._series, self._done = {}, 0  # not the samples cached: start again
+        if n > self._done:
+            new = compute_series(
+                self.system,
+                raw.time[self._done :],
+                raw.q[self._done :],
+                raw.v[self._done :],
+                raw.a[self._done :],
+                raw.lam[self._done :],
+            )
+            for k, val in new.items():
+                self._series.setdefault(k, []).append(val)
+            self._done = n
+            self._series_times = raw.time[:n].copy()
+        return {k: np.concatenate(v) if v else np.zeros(0) for k, v in self._series.items()}
+
+    def flush(self, stepper) -> None:
+        """Rewrite the partial file (atomically) with everything recorded so far."""
+        raw = self.raw(stepper)
+        result = self.make_result(raw, self.series(raw))
+        write_result(result, raw, self.partial, self.checkpoint)
+        self._last_flush = _time.perf_counter()
+
+    def finish(self, result: SimulationResult, raw: RawSolution, stepper) -> Path:
+        """Write the final file; an incomplete run keeps a checkpoint of its last state."""
+        checkpoint = None
+        if not result.complete:
+            checkpoint = stepper.state_dict()
+            checkpoint["wall"] = np.array([raw.wall_time])
+        path = write_result(result, raw, self.path, checkpoint)
+        if self.partial.exists():
+            self.partial.unlink()
+        return path
+
+
+def load_checkpoint(path: str | Path) -> Checkpoint:
+    """Read the checkpoint of a partial or incomplete result file.
+
+    Parameters
+    ----------
+    path : Path
+        ``RUN.nc`` (its ``RUN.nc.partial`` is preferred when it exists) or the
+        partial file itself.
+
+    Raises
+    ------
+    FileNotFoundError, ValueError
+        With a one-line message when there is nothing to resume.
+    """
+    path = Path(path)
+    candidates = [partial_path(path), path] if not path.name.endswith(".partial") else [path]
+    source = next((p for p in candidates if p.is_file()), None)
+    if source is None:
+        raise FileNotFoundError(f"{path}: no such result file (nor {candidates[0].name})")
+    with xr.open_dataset(source, engine="h5netcdf") as ds:
+        ds = ds.load()
+    if int(ds.attrs.get("complete", 0)) == 1:
+        raise ValueError(f"{source}: the run is complete, there is nothing to resume")
+    if "checkpoint_time" not in ds.attrs:
+        raise ValueError(
+            f"{source}: no checkpoint in this file (run with --checkpoint-every to make them)"
+        )
+    state = {
+        name.removeprefix(CHECKPOINT_PREFIX): ds[name].values
+        for name in ds.data_vars
+        if name.startswith(CHECKPOINT_PREFIX)
+    }
+    t_ck = float(ds.attrs["checkpoint_time"])
+    from ..integrate.base import IntegratorStats
+
+    raw = RawSolution(
+        time=ds["time"].values,
+        q=ds["generalized_coordinates"].values,
+        v=ds["generalized_velocities"].values,
+        a=ds["generalized_accelerations"].values,
+        lam=ds["multipliers"].values,
+        complete=False,
+        message="",
+        stats=IntegratorStats(),
+        wall_time=float(state["wall"][0]) if "wall" in state else 0.0,
+    ).head(t_ck)
+    return Checkpoint(str(ds.attrs["scenario"]), state, raw, dict(ds.attrs))
