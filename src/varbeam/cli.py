@@ -58,6 +58,12 @@ def _load(name_or_file: str, modes: str | None):
     return scenario
 
 
+def _located(exc: Exception, source: str) -> str:
+    """The message of an error found after loading, prefixed by the scenario's source."""
+    message = str(exc)
+    return message if message.startswith(source) else f"{source}: {message}"
+
+
 def _with_progress(label: str, t_end: float, work):
     """Run ``work(progress_callback)`` under a progress bar on stderr."""
     from rich.progress import BarColumn, Progress, TextColumn, TimeElapsedColumn
@@ -128,12 +134,15 @@ def run(
             sc.name or "run",
             sc.solver.t_end,
             lambda progress: simulate(
-                sc, progress, output=output, checkpoint_every=checkpoint_every,
+                sc,
+                progress,
+                output=output,
+                checkpoint_every=checkpoint_every,
                 flush_every=flush_every,
             ),
         )
     except (ScenarioError, ValueError, OSError) as exc:
-        _fail(str(exc), debug)
+        _fail(_located(exc, scenario), debug)
     _finish(result, output, csv, plot, sc.name or "run")
 
 
@@ -216,7 +225,7 @@ def validate(
         t_end, reason, notes = preflight(sc, model)
         disc = build_system(sc, model)
     except (ScenarioError, ValueError) as exc:
-        _fail(str(exc), debug)
+        _fail(_located(exc, scenario), debug)
     sys_ = disc.system
     for note in notes:
         _stderr().print(f"[yellow]warning:[/] {note}", highlight=False)

@@ -38,13 +38,13 @@ from .results.result import SimulationResult, build_result
 from .scenario import Scenario, ScenarioError
 
 __all__ = [
-    "DivergenceGuard",
     "Discretisation",
-    "resume",
+    "DivergenceGuard",
     "build_system",
     "make_stepper",
     "output_times",
     "preflight",
+    "resume",
     "simulate",
     "with_modes",
 ]
@@ -105,7 +105,7 @@ def build_system(scenario: Scenario, model: BeamModel | None = None) -> Discreti
             cutoff=cutoff,
         )
     except ValueError as exc:
-        raise ScenarioError(f"reduction: {exc}") from None
+        raise ScenarioError(str(exc)) from None
     label = f"cms-{basis.n_bending}-{basis.n_axial}"
     return Discretisation(assemble(model, reduce(full, basis), label=label), basis)
 
@@ -258,8 +258,7 @@ class DivergenceGuard:
             return
         h = getattr(stepper, "_last_h", None) or 0.0
         hint = (
-            "a hub spinning this beam too fast (the linear FFRF beam has no geometric "
-            "stiffening)"
+            "a hub spinning this beam too fast (the linear FFRF beam has no geometric stiffening)"
             if isinstance(self.system.model.support, HubSupport)
             else "a step too large for the motion (reduce solver.step or use "
             "solver.adaptive = true) or an unstable parameter set"
@@ -414,8 +413,16 @@ def simulate(
     disc = build_system(scenario, model)
     stepper = make_stepper(disc.system, scenario, t_end)
     return _run(
-        scenario, disc, stepper, t_end, stop_reason, notes, progress, output,
-        checkpoint_every, flush_every,
+        scenario,
+        disc,
+        stepper,
+        t_end,
+        stop_reason,
+        notes,
+        progress,
+        output,
+        checkpoint_every,
+        flush_every,
     )
 
 
@@ -441,6 +448,15 @@ def resume(
     stepper.load_state_dict(ck.state)
     every = ck.attrs.get("checkpoint_every_s")
     return _run(
-        scenario, disc, stepper, t_end, stop_reason, notes, progress, path,
-        float(every) if every else None, flush_every, previous=ck.raw,
+        scenario,
+        disc,
+        stepper,
+        t_end,
+        stop_reason,
+        notes,
+        progress,
+        path,
+        float(every) if every else None,
+        flush_every,
+        previous=ck.raw,
     )

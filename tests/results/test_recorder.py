@@ -10,8 +10,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 import xarray as xr
-from conftest import scenario
 
+from conftest import scenario
 from varbeam.results.recorder import partial_path
 from varbeam.simulation import resume, simulate
 
@@ -54,8 +54,19 @@ def test_kill_and_resume_equals_an_uninterrupted_run(tmp_path):
     scenario_file = tmp_path / "slow.toml"
     scenario_file.write_text(SLOW)
     out = tmp_path / "run.nc"
-    cmd = [sys.executable, "-m", "varbeam", "run", str(scenario_file), "--output", str(out),
-           "--checkpoint-every", "0.2", "--flush-every", "0.5"]
+    cmd = [
+        sys.executable,
+        "-m",
+        "varbeam",
+        "run",
+        str(scenario_file),
+        "--output",
+        str(out),
+        "--checkpoint-every",
+        "0.2",
+        "--flush-every",
+        "0.5",
+    ]
     proc = subprocess.Popen(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
     partial = partial_path(out)
     deadline = time.monotonic() + 240

@@ -25,7 +25,7 @@ import xarray as xr
 
 from ..formulation.system import AssembledSystem
 from ..integrate.driver import RawSolution
-from .result import SimulationResult, _atomic_write, build_result, compute_series
+from .result import SimulationResult, _atomic_write, compute_series
 
 __all__ = ["Checkpoint", "RunRecorder", "load_checkpoint", "partial_path", "write_result"]
 

@@ -232,9 +232,7 @@ def build_result(
     """
     t, q = raw.time, raw.q
     model = system.model
-    values = series if series is not None else compute_series(
-        system, t, q, raw.v, raw.a, raw.lam
-    )
+    values = series if series is not None else compute_series(system, t, q, raw.v, raw.a, raw.lam)
     data: dict[str, xr.Variable] = {
         name: _series(values[name], unit, desc)
         for name, (unit, desc) in series_units(system).items()

@@ -44,7 +44,8 @@ NonNegative = Annotated[float, Field(ge=0.0)]
 class Section(BaseModel):
     """Common settings: unknown keys, NaN and infinity are refused."""
 
-    model_config = ConfigDict(extra="forbid", frozen=True, allow_inf_nan=False, strict=False)
+    # strict: a boolean or a string is not a number, a float is not an element count
+    model_config = ConfigDict(extra="forbid", frozen=True, allow_inf_nan=False, strict=True)
 
     def _only(self, kind: str, allowed: set[str], prefix: str) -> None:
         """Refuse keys that the chosen ``kind`` does not use (they would be ignored).
@@ -215,7 +216,12 @@ class MeshSection(Section):
 class LoadsSection(Section):
     """[loads]: gravity and an optional tip point mass."""
 
-    gravity: tuple[float, float] = Field((0.0, -9.81), description="gravity vector, m/s^2")
+    gravity: list[float] = Field(
+        default_factory=lambda: [0.0, -9.81],
+        min_length=2,
+        max_length=2,
+        description="gravity vector [g_x, g_y], m/s^2",
+    )
     tip_mass: NonNegative = Field(0.0, description="point mass at the tip, kg, >= 0")
 
 

@@ -1,0 +1,93 @@
+"""The command line: runs, files, and one-line refusals (exit status 2, no traceback)."""
+
+import csv
+
+import pytest
+import xarray as xr
+from typer.testing import CliRunner
+
+from varbeam.cli import app
+from varbeam.results.result import TIME_SERIES
+
+runner = CliRunner()
+
+
+def invoke(*args):
+    return runner.invoke(app, [str(a) for a in args])
+
+
+def test_run_writes_netcdf_csv_and_figures(tmp_path):
+    sc = tmp_path / "short.toml"
+    text = invoke("show", "spaghetti").stdout.replace("t_end = 5.0", "t_end = 1.0")
+    sc.write_text(
+        text.replace("snapshots = [0.0, 1.0, 2.0, 3.0, 4.0, 5.0]", "snapshots = [0.0, 1.0]")
+    )
+    out, table, plots = tmp_path / "run.nc", tmp_path / "run.csv", tmp_path / "figs"
+    res = invoke("run", sc, "--output", out, "--csv", table, "--plot", plots)
+    assert res.exit_code == 0, res.output
+    with xr.open_dataset(out, engine="h5netcdf") as ds:
+        assert ds["time"].attrs["units"] == "s" and ds["tip_x"].attrs["units"] == "m"
+        for key in (
+            "varbeam_version",
+            "scenario",
+            "integrator_settings",
+            "integration_wall_time_s",
+            "steps",
+            "newton_iterations",
+            "rejected_steps",
+            "complete",
+        ):
+            assert key in ds.attrs
+        assert ds.attrs["complete"] == 1 and "rate = 0.1" in ds.attrs["scenario"]
+    with table.open() as f:
+        header = next(csv.reader(f))
+    assert header[0] == "time" and set(TIME_SERIES) <= set(header)
+    # figures are named after the scenario's own name (the file says "spaghetti")
+    assert sorted(p.name for p in plots.iterdir()) == [
+        "spaghetti_shapes.png",
+        "spaghetti_tip_x_theta.png",
+    ]
+
+
+def test_scenarios_show_and_validate():
+    listing = invoke("scenarios").stdout
+    assert "spaghetti" in listing and "reverse-spaghetti" in listing and "crane-payload" in listing
+    assert "valid (full, 18 coordinates" in invoke("validate", "spaghetti").stdout
+    assert "cms-1-0, 4 coordinates" in invoke("validate", "spaghetti-cms").stdout
+
+
+@pytest.mark.parametrize(
+    "args, message",
+    [
+        (("run", "nosuch"), "no built-in scenario 'nosuch'"),
+        (("run", "missing.toml"), "missing.toml: no such scenario file"),
+        (("run", "spaghetti", "--modes", "x"), "--modes takes B or B,A"),
+        (("run", "spaghetti", "--modes", "11"), "reduction.bending_modes must be in 0..10"),
+        (("run", "spaghetti", "--checkpoint-every", "0.1"), "needs an output file"),
+        (("compare", "spaghetti", "--modes", "0"), "positive integers"),
+        (("resume", "nothing.nc"), "no such result file"),
+    ],
+)
+def test_bad_input_is_one_line_with_status_2(args, message, tmp_path, monkeypatch):
+    monkeypatch.chdir(tmp_path)
+    res = invoke(*args)
+    assert res.exit_code == 2
+    err = res.stderr.strip()
+    assert err.count("\n") == 0 and err.startswith("error:") and message in err
+    assert "Traceback" not in res.output
+
+
+def test_debug_shows_the_traceback():
+    res = invoke("run", "nosuch", "--debug")
+    assert res.exit_code != 0 and res.exception is not None
+
+
+def test_compare_writes_table_and_overlay(tmp_path):
+    sc = tmp_path / "c.toml"
+    text = invoke("show", "reverse-spaghetti").stdout.replace("t_end = 5.0", "t_end = 0.5")
+    sc.write_text(text.replace("snapshots = [0.0, 1.0, 2.0, 3.0, 4.0, 5.0]", "snapshots = []"))
+    res = invoke("compare", sc, "--modes", "1,2", "--output-dir", tmp_path, "--repeats", "1")
+    assert res.exit_code == 0, res.output
+    assert "| cms-2-0 | 5 |" in res.stdout and "| full | 18 |" in res.stdout
+    names = sorted(p.name for p in tmp_path.iterdir() if "_compare" in p.name)
+    assert names == [f"reverse-spaghetti_compare.{x}" for x in ("csv", "md", "png")]
