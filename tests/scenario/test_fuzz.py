@@ -115,7 +115,7 @@ def corrupted_scenarios(draw):
             parent.pop(path[-1], None)
         elif action == "unknown":
             parent[draw(st.sampled_from(["densty", "lenght", "rat", "elemnts", "zzz"]))] = 1.0
-        else:
+        elif isinstance(data.get("mesh", {}), dict):
             data.setdefault("mesh", {})["elements"] = draw(
                 st.sampled_from([10**5, 10**9, 10**30, -5, 0])
             )
