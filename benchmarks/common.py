@@ -8,6 +8,12 @@ reported ``wall_s`` is the median of the timed runs of
 :attr:`varbeam.integrate.RawSolution.wall_time` (the time loop only: no model
 assembly, no stepper construction, no post-processing).
 
+The timed runs sample the output on the scenario's own grid (the built-in
+0.01 s); errors and differences come from the warm-up run, which samples every
+``ERROR_INTERVAL`` = 2 ms (the steps taken do not depend on the output grid, but
+the driver's sampling costs about 1.4 us per sample, which would inflate the
+time of the cheapest runs).
+
 Records are plain dicts, one per measurement, with at least ``case``,
 ``scenario``, ``model`` (``full`` or ``cms-B-A``), ``elements``, ``wall_s``,
 ``steps`` and ``tip_x_error_m`` (m, or None without a reference).
@@ -103,6 +109,12 @@ def integrator_label(scenario: Scenario) -> str:
 # --------------------------------------------------------------------------
 # timing
 # --------------------------------------------------------------------------
+def with_interval(scenario: Scenario, interval: float) -> Scenario:
+    """A copy of ``scenario`` sampled every ``interval`` s (same trajectory)."""
+    output = scenario.output.model_copy(update={"interval": interval})
+    return scenario.model_copy(update={"output": output})
+
+
 @dataclass
 class Timed:
     """Timed integrations of one scenario.
@@ -110,11 +122,14 @@ class Timed:
     Attributes
     ----------
     scenario : Scenario
-        What was run.
+        What was timed (its output grid is the one of the timed runs).
     system : AssembledSystem
         The assembled (full or reduced) system.
     raw : RawSolution
-        The last run's samples.
+        The last timed run.
+    sampled : RawSolution
+        The untimed run sampled every ``ERROR_INTERVAL`` s, for errors and
+        differences (the steps do not depend on the output grid).
     walls : list of float
         Time-loop wall times of the timed runs (s).
     setups : list of float
@@ -127,6 +142,7 @@ class Timed:
     scenario: Scenario
     system: AssembledSystem
     raw: RawSolution
+    sampled: RawSolution
     walls: list[float]
     setups: list[float]
     build_s: float
@@ -158,12 +174,13 @@ class Timed:
 
     @cached_property
     def tip_x(self) -> np.ndarray:
-        """Tip X (m) at the output times of the last run."""
-        return tip_kinematics(self.system, self.raw.time, self.raw.q, self.raw.v)["x"]
+        """Tip X (m) every ``ERROR_INTERVAL`` s."""
+        s = self.sampled
+        return tip_kinematics(self.system, s.time, s.q, s.v)["x"]
 
     def error(self, reference: np.ndarray) -> float:
-        """max |tip X - reference| over the output times (m); inf if incomplete."""
-        return max_abs_diff(self.tip_x, reference) if self.raw.complete else math.inf
+        """max |tip X - reference| over the samples (m); inf if the run is incomplete."""
+        return max_abs_diff(self.tip_x, reference) if self.sampled.complete else math.inf
 
 
 def run_once(scenario: Scenario, system: AssembledSystem) -> tuple[RawSolution, float]:
@@ -178,7 +195,8 @@ def run_once(scenario: Scenario, system: AssembledSystem) -> tuple[RawSolution, 
 
 
 def time_scenario(scenario: Scenario, repeats: int = 5, budget_s: float = 10.0) -> Timed:
-    """Warm-up run plus the median of up to ``repeats`` timed runs.
+    """An untimed run sampled every ``ERROR_INTERVAL`` s (also the warm-up), then the
+    median of up to ``repeats`` timed runs on the scenario's own output grid.
 
     Parameters
     ----------
@@ -197,25 +215,26 @@ def time_scenario(scenario: Scenario, repeats: int = 5, budget_s: float = 10.0) 
     start = time.perf_counter()
     system = build_system(scenario).system
     build_s = time.perf_counter() - start
-    raw, setup = run_once(scenario, system)  # warm-up
-    first = raw.wall_time + setup
+    sampled, setup = run_once(with_interval(scenario, ERROR_INTERVAL), system)
+    first = sampled.wall_time + setup
     count = max(1, min(repeats, int(budget_s / max(first, 1e-9))))
     walls, setups = [], []
+    raw = sampled
     for _ in range(count):
         gc.collect()
         raw, setup = run_once(scenario, system)
         walls.append(raw.wall_time)
         setups.append(setup)
-    return Timed(scenario, system, raw, walls, setups, build_s)
+    return Timed(scenario, system, raw, sampled, walls, setups, build_s)
 
 
 def solve(scenario: Scenario) -> Timed:
-    """One untimed-warm-up-free run (for references and searches, not for timing)."""
+    """One run sampled every ``ERROR_INTERVAL`` s (references and searches; not a timing)."""
     start = time.perf_counter()
     system = build_system(scenario).system
     build_s = time.perf_counter() - start
-    raw, setup = run_once(scenario, system)
-    return Timed(scenario, system, raw, [raw.wall_time], [setup], build_s)
+    raw, setup = run_once(with_interval(scenario, ERROR_INTERVAL), system)
+    return Timed(scenario, system, raw, raw, [raw.wall_time], [setup], build_s)
 
 
 def max_abs_diff(a: np.ndarray, b: np.ndarray) -> float:

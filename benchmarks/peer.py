@@ -38,7 +38,6 @@ from varbeam.scenario import Scenario, ScenarioError
 
 from . import peer_exudyn as px
 from .common import (
-    ERROR_INTERVAL,
     Context,
     Timed,
     fmt_m,
@@ -55,7 +54,9 @@ CASE = "peer"
 TOLERANCE = 1e-3  #: admissible tip X error against the own converged solution (m)
 STEP_COUNTS: tuple[int, ...] = px.DEFAULT_STEP_CANDIDATES  #: steps over 5 s
 FULL_ELEMENTS: tuple[int, ...] = (1, 2, 3, 4, 6, 8)
-CMS_MODES: tuple[tuple[int, int], ...] = ((1, 0), (2, 0), (3, 0), (4, 0), (2, 1), (4, 1))
+CMS_MODES: tuple[tuple[int, int], ...] = (
+    (1, 0), (2, 0), (4, 0), (1, 1), (2, 1), (3, 1), (4, 1), (6, 1), (4, 2)
+)  # fmt: skip
 CMS_BASE_ELEMENTS = 20
 #: (modes, elements) of the adaptive walks
 ADAPTIVE_MODELS: tuple[tuple[tuple[int, int], int], ...] = (
@@ -64,6 +65,8 @@ ADAPTIVE_MODELS: tuple[tuple[tuple[int, int], int], ...] = (
     ((1, 0), CMS_BASE_ELEMENTS),
     ((2, 0), CMS_BASE_ELEMENTS),
     ((4, 0), CMS_BASE_ELEMENTS),
+    ((2, 1), CMS_BASE_ELEMENTS),
+    ((4, 1), CMS_BASE_ELEMENTS),
 )
 RTOLS: tuple[float, ...] = (1e-6, 3e-6, 1e-5, 3e-5, 1e-4, 3e-4, 1e-3, 3e-3, 1e-2)
 EXUDYN_ELEMENTS: tuple[int, ...] = (1, 2, 3, 4)
@@ -106,7 +109,7 @@ def pendulum(
         mesh={"elements": elements},
         beam={"youngs_modulus": px.YOUNGS_MODULUS * stiffness},
         solver=solver,
-        output={"interval": ERROR_INTERVAL, "snapshots": []},
+        output={"snapshots": []},
     )
 
 
@@ -148,7 +151,7 @@ def varbeam_search(theta0: float, reference: np.ndarray, quick: bool) -> list[Ad
     fixed = [(f"full n={n}", (0, 0), n) for n in (FULL_ELEMENTS if not quick else (2, 3, 4))]
     fixed += [
         (f"cms-{b}-{a}", (b, a), CMS_BASE_ELEMENTS)
-        for b, a in (CMS_MODES if not quick else ((1, 0), (2, 0), (4, 0)))
+        for b, a in (CMS_MODES if not quick else ((2, 0), (2, 1), (4, 1)))
     ]
     found: list[Admissible] = []
     for label, modes, n in fixed:
@@ -161,7 +164,7 @@ def varbeam_search(theta0: float, reference: np.ndarray, quick: bool) -> list[Ad
         if best is not None:
             family = "full" if modes == (0, 0) else "reduced"
             found.append(Admissible(family, f"{label} ga-fixed", best[0], best[1], best[2]))
-    adaptive = ADAPTIVE_MODELS if not quick else (((2, 0), CMS_BASE_ELEMENTS),)
+    adaptive = ADAPTIVE_MODELS if not quick else (((4, 1), CMS_BASE_ELEMENTS),)
     for modes, n in adaptive:
         label = f"full n={n}" if modes == (0, 0) else f"cms-{modes[0]}-{modes[1]}"
         settings = [
@@ -195,7 +198,7 @@ def compare_converged(
     ctx: Context, theta0: float, stiffness: float, vb: Timed, ex: dict[str, Any]
 ) -> tuple[Any, ...]:
     """Differences between the converged solutions of the two codes (and the rigid rod)."""
-    t = vb.raw.time
+    t = vb.sampled.time
     ex_x = np.interp(t, ex["time"], ex["tip_x"])
     rigid_x = px.LENGTH * np.cos(px.rigid_pendulum_angle(theta0, t))
     d = vb.tip_x - ex_x

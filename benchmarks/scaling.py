@@ -14,7 +14,6 @@ from __future__ import annotations
 import numpy as np
 
 from .common import (
-    ERROR_INTERVAL,
     Context,
     fmt_m,
     fmt_pct,
@@ -95,7 +94,6 @@ def run(ctx: Context) -> None:
                 base,
                 modes,
                 mesh={"elements": COMPARE_ELEMENTS},
-                output={"interval": ERROR_INTERVAL},
             )
             timed[key] = time_scenario(sc, ctx.repeats)
         ratio = timed["cms-2-0"].wall_s / timed["full"].wall_s

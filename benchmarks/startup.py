@@ -34,16 +34,23 @@ from varbeam.simulation import simulate
 out["import varbeam.simulation (numpy, scipy, numba, xarray, pydantic)"] = clock() - t
 t = clock(); sc = load_scenario("spaghetti"); out["load scenario"] = clock() - t
 t = clock()
+from numba.core.registry import cpu_target
+cpu_target.typing_context.refresh()
+cpu_target.target_context.refresh()
+out["numba's own lazy imports at the first compiled call (registries)"] = clock() - t
+t = clock()
 from varbeam.integrate.compiled_alpha import warm_up
 warm_up()
-out["load the Numba kernels from the cache (warm_up)"] = clock() - t
+out["load varbeam's kernels from the Numba cache (warm_up)"] = clock() - t
 t = clock(); result = simulate(sc); out["simulate (time loop + results)"] = clock() - t
 out["  of which the time loop"] = float(result.dataset.attrs["integration_wall_time_s"])
 if len(sys.argv) > 1:
     t = clock()
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.figure, matplotlib.backends.backend_agg
     from varbeam.plotting import write_figures
-    import matplotlib.pyplot
-    out["import matplotlib.pyplot"] = clock() - t
+    out["import matplotlib (figure, Agg) and varbeam.plotting"] = clock() - t
     t = clock(); write_figures(result, sys.argv[1], "spaghetti"); out["write figures"] = clock() - t
 print(json.dumps(out))
 """
@@ -86,14 +93,12 @@ def import_times(args: list[str]) -> list[tuple[int, str, float]]:
     return entries
 
 
-def top_imports(entries: list[tuple[int, str, float]], count: int = 14) -> list[tuple[str, float]]:
-    """The heaviest imports: each root package at its first import, and varbeam's
-    modules imported at top level (lazily, by the command), by cumulative time."""
+def top_imports(entries: list[tuple[int, str, float]], count: int = 16) -> list[tuple[str, float]]:
+    """The heaviest imports by cumulative time: what the command imports itself (depth 0,
+    including its lazy imports) and every root package at its first import."""
     seen: dict[str, float] = {}
     for depth, name, cum in entries:
-        root = "." not in name
-        lazy = name.startswith("varbeam.") and depth == 0
-        if (root or lazy) and name not in seen:
+        if (depth == 0 or "." not in name) and name not in seen:
             seen[name] = cum
     return sorted(seen.items(), key=lambda kv: -kv[1])[:count]
 

@@ -27,7 +27,6 @@ from typing import Any
 import numpy as np
 
 from .common import (
-    ERROR_INTERVAL,
     RESULTS,
     Context,
     Timed,
@@ -107,7 +106,6 @@ def converged_reference(base: str, quick: bool) -> Reference:
             base,
             mesh={"elements": elements},
             solver={"step": step},
-            output={"interval": ERROR_INTERVAL},
         )
         return solve(sc)
 
@@ -171,7 +169,6 @@ def run(ctx: Context) -> None:
                 modes,
                 mesh={"elements": n},
                 solver=solver,
-                output={"interval": ERROR_INTERVAL},
             )
             setting = (
                 f"h={solver['step']:g}" if "rtol" not in solver else f"rtol={solver['rtol']:g}"
@@ -223,7 +220,6 @@ def run(ctx: Context) -> None:
                 base,
                 mesh={"elements": DEFAULT_ELEMENTS},
                 solver={"step": ref.step},
-                output={"interval": ERROR_INTERVAL},
             )
         )
         space_error = fine.error(ref.tip_x)

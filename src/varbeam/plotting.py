@@ -13,55 +13,64 @@ from .results.result import SimulationResult
 __all__ = ["plot_shapes", "plot_tip_and_rotation", "write_figures"]
 
 
-def _pyplot():
-    import matplotlib
+def _figure(width: float, height: float, rows: int = 1, sharex: bool = False):
+    """A figure and its axes without pyplot (no GUI backend, half the import time)."""
+    from matplotlib.figure import Figure
 
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+    fig = Figure(figsize=(width, height))
+    return fig, fig.subplots(rows, 1, sharex=sharex)
 
-    return plt
+
+def _save(fig, path: str | Path, **margins: float) -> Path:
+    # fixed margins instead of tight_layout: a third of the drawing time, same look
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fig.subplots_adjust(**margins)
+    fig.savefig(path, dpi=110)
+    return path
 
 
 def plot_shapes(result: SimulationResult, path: str | Path, title: str | None = None) -> Path:
-    """Figure 3: shape of the neutral axis at the snapshot times (inertial X-Y, m)."""
-    plt = _pyplot()
+    """Figure 3: the neutral axis at the snapshot times.
+
+    Left: inertial X-Y (m), as in the paper. Right: the elastic transverse
+    displacement w (mm) along the beam, which the left panel cannot show at scale.
+    """
+    from matplotlib import colormaps
+    from matplotlib.figure import Figure
+
     ds = result.dataset
-    fig, ax = plt.subplots(figsize=(5.5, 5.5))
+    fig = Figure(figsize=(10.5, 5.0))
+    ax, axw = fig.subplots(1, 2, gridspec_kw={"width_ratios": [1.0, 1.1]})
     times = ds["snapshot_time"].values
-    cmap = plt.get_cmap("viridis")
+    cmap = colormaps["viridis"]
+    xi = ds["station"].values
     for k, t in enumerate(times):
         color = cmap(k / max(len(times) - 1, 1))
-        ax.plot(
-            ds["shape_x"].values[k],
-            ds["shape_y"].values[k],
-            color=color,
-            lw=2,
-            label=f"t = {t:g} s (L = {ds['snapshot_length'].values[k]:.3g} m)",
-        )
+        length = ds["snapshot_length"].values[k]
+        label = f"t = {t:g} s (L = {length:.3g} m)"
+        ax.plot(ds["shape_x"].values[k], ds["shape_y"].values[k], color=color, lw=2, label=label)
+        axw.plot(xi * length, 1e3 * ds["shape_w"].values[k], color=color, lw=1.8, label=label)
     ax.plot([0.0], [0.0], "ko", ms=5)
     ax.set_aspect("equal", adjustable="datalim")
     ax.set_xlabel("X (m)")
     ax.set_ylabel("Y (m)")
-    ax.grid(True, alpha=0.3)
-    ax.set_title(
-        title or f"Neutral axis: {ds.attrs.get('scenario_name', '')} ({ds.attrs.get('model', '')})"
-    )
+    axw.set_xlabel("material coordinate X along the beam (m)")
+    axw.set_ylabel("elastic deflection w (mm)")
+    for a in (ax, axw):
+        a.grid(True, alpha=0.3)
+    name = f"{ds.attrs.get('scenario_name', '')} ({ds.attrs.get('model', '')})"
+    fig.suptitle(title or f"Neutral axis: {name}")
     if len(times):
-        ax.legend(fontsize=8, loc="best")
-    fig.tight_layout()
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(path, dpi=130)
-    plt.close(fig)
-    return path
+        axw.legend(fontsize=8, loc="best")
+    return _save(fig, path, left=0.08, right=0.98, bottom=0.11, top=0.9, wspace=0.28)
 
 
 def plot_tip_and_rotation(
     results: Sequence[tuple[str, SimulationResult]], path: str | Path, title: str | None = None
 ) -> Path:
     """Figure 4: tip X (m) and body rotation theta (rad) against time, one line per result."""
-    plt = _pyplot()
-    fig, (ax1, ax2) = plt.subplots(2, 1, figsize=(7, 6), sharex=True)
+    fig, (ax1, ax2) = _figure(7, 6, rows=2, sharex=True)
     styles = ["-", "--", "-.", ":"]
     for k, (label, res) in enumerate(results):
         ds = res.dataset
@@ -76,12 +85,7 @@ def plot_tip_and_rotation(
         ax.legend(fontsize=8)
     if title:
         ax1.set_title(title)
-    fig.tight_layout()
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(path, dpi=130)
-    plt.close(fig)
-    return path
+    return _save(fig, path, left=0.12, right=0.97, bottom=0.09, top=0.94, hspace=0.1)
 
 
 def write_figures(

@@ -25,8 +25,6 @@ from .formulation.system import AssembledSystem, assemble
 from .integrate import (
     GeneralizedAlpha,
     GeneralizedAlphaOptions,
-    MinimalRadau,
-    RadauOptions,
     RawSolution,
     Stepper,
     StopIntegration,
@@ -192,6 +190,8 @@ def make_stepper(system: AssembledSystem, scenario: Scenario, t_end: float) -> S
     s = scenario.solver
     q0, v0 = system.initial_state()
     if s.method == "radau":
+        from .integrate.radau_minimal import MinimalRadau, RadauOptions
+
         options = RadauOptions(
             rtol=s.rtol, atol=s.atol, max_step=s.max_step, compiled=s.backend == "compiled"
         )

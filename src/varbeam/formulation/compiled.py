@@ -45,7 +45,6 @@ from typing import NamedTuple
 
 import numba
 import numpy as np
-import scipy.sparse as sp
 from numba.core.cpu import CPUTargetOptions
 
 from ..model import Beam, BeamModel, ConstantRate, HubSupport, SmoothRamp, SpinUp, Tabulated
@@ -263,8 +262,9 @@ def encode_profile(profile: Profile | None) -> tuple[int, np.ndarray, np.ndarray
     )
 
 
-def _dense(x: np.ndarray | sp.sparray) -> np.ndarray:
-    return np.asarray(x.toarray() if sp.issparse(x) else x, dtype=float)
+def _dense(x) -> np.ndarray:
+    """A dense float copy of an ndarray or a scipy.sparse array."""
+    return np.asarray(x.toarray() if hasattr(x, "toarray") else x, dtype=float)
 
 
 def _bandwidth(mat: np.ndarray) -> int:

@@ -28,7 +28,6 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-import scipy.linalg as sla
 
 from ..model import Beam
 from .shape_functions import DOFS_PER_NODE
@@ -98,6 +97,8 @@ def _family_modes(
     K: np.ndarray, M: np.ndarray, family: np.ndarray, boundary: np.ndarray, count: int | None
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Constraint modes, normal modes and eigenvalues of one family (dimensionless)."""
+    import scipy.linalg as sla  # lazily: only reduced models need it
+
     interior = np.setdiff1d(family, boundary)
     Kii = K[np.ix_(interior, interior)]
     Mii = M[np.ix_(interior, interior)]
@@ -158,6 +159,8 @@ def craig_bampton_basis(
     n_bend_available = transverse_idx.size - b_transverse.size
     n_ax_available = axial_idx.size - b_axial.size
     if cutoff is not None:
+        import scipy.linalg as sla
+
         beam, length, omega_max = cutoff
         lam_b = sla.eigh(*_interior(Kb, M, transverse_idx, b_transverse), eigvals_only=True)
         lam_a = sla.eigh(*_interior(Ka, M, axial_idx, b_axial), eigvals_only=True)

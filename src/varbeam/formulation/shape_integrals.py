@@ -43,9 +43,9 @@ Phi~^T X Phi~ with Phi~ = blockdiag(1, Phi) and the equations keep their form
 from __future__ import annotations
 
 from dataclasses import dataclass, fields, replace
+from typing import TYPE_CHECKING
 
 import numpy as np
-import scipy.sparse as sp
 
 from .shape_functions import (
     DOFS_PER_NODE,
@@ -58,7 +58,12 @@ __all__ = ["ShapeIntegrals", "project", "shape_integrals"]
 
 J2 = np.array([[0.0, -1.0], [1.0, 0.0]])
 
-Matrix = np.ndarray | sp.csr_array
+if TYPE_CHECKING:
+    pass
+
+# dense for small meshes and reduced models, scipy.sparse.csr_array for large meshes
+# (scipy.sparse is imported only when used: it costs 0.15 s at start-up)
+Matrix = "np.ndarray | sp.csr_array"
 
 
 @dataclass(frozen=True)
@@ -119,7 +124,7 @@ class ShapeIntegrals:
         changes = {
             f.name: getattr(self, f.name).toarray()
             for f in fields(self)
-            if sp.issparse(getattr(self, f.name))
+            if hasattr(getattr(self, f.name), "toarray")
         }
         return replace(self, **changes)
 
@@ -185,6 +190,8 @@ def shape_integrals(n: int, sparse: bool | None = None) -> ShapeIntegrals:
             cols.append(gj.ravel())
             vals.append(mat[np.ix_(keep, keep)].ravel())
         mean[:, dofs[keep]] += np.einsum("p,pac->ac", w, N)[:, keep]
+
+    import scipy.sparse as sp
 
     def build(name: str) -> Matrix:
         rows, cols, vals = triplets[name]

@@ -8,7 +8,6 @@ One abstract :class:`Stepper` (:mod:`.base`), one method per module
 from .base import IntegratorStats, StepFailure, Stepper, StopIntegration
 from .driver import Observer, RawSolution, integrate
 from .generalized_alpha import GeneralizedAlpha, GeneralizedAlphaOptions
-from .radau_minimal import MinimalRadau, RadauOptions
 
 __all__ = [
     "GeneralizedAlpha",
@@ -23,3 +22,12 @@ __all__ = [
     "StopIntegration",
     "integrate",
 ]
+
+
+def __getattr__(name: str):
+    # the Radau path pulls in scipy.integrate: load it only when asked for
+    if name in ("MinimalRadau", "RadauOptions"):
+        from . import radau_minimal
+
+        return getattr(radau_minimal, name)
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")

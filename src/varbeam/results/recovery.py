@@ -25,6 +25,7 @@ __all__ = [
     "root_loads",
     "tip_body_position",
     "tip_kinematics",
+    "transverse_deflection",
 ]
 
 
@@ -195,6 +196,12 @@ def neutral_axis(system: AssembledSystem, t, q, xi) -> np.ndarray:
     """Inertial positions (m) of the neutral axis at stations xi, shape (k, p, 2)."""
     s = BeamSamples(system, t, q, np.zeros_like(np.atleast_2d(q)), xi)
     return s.inertial_position()
+
+
+def transverse_deflection(system: AssembledSystem, t, q, xi) -> np.ndarray:
+    """Elastic transverse displacement w (m, body frame) at stations xi, shape (k, p)."""
+    s = BeamSamples(system, t, q, np.zeros_like(np.atleast_2d(q)), xi)
+    return s.f["w"]
 
 
 def bending_moment(system: AssembledSystem, t, q, xi) -> np.ndarray:

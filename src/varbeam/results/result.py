@@ -263,10 +263,12 @@ def build_result(
         qs = q[idx]
         shape = recovery.neutral_axis(system, t[idx], qs, xi)
         moment = recovery.bending_moment(system, t[idx], qs, xi)
+        deflection = recovery.transverse_deflection(system, t[idx], qs, xi)
         snap_len = values["length"][idx]
     else:
         shape = np.zeros((0, stations, 2))
         moment = np.zeros((0, stations))
+        deflection = np.zeros((0, stations))
         snap_len = np.zeros(0)
     dims = ("snapshot_time", "station")
     data["shape_x"] = xr.Variable(
@@ -274,6 +276,11 @@ def build_result(
     )
     data["shape_y"] = xr.Variable(
         dims, shape[..., 1], {"units": "m", "long_name": "inertial Y of the neutral axis"}
+    )
+    data["shape_w"] = xr.Variable(
+        dims,
+        deflection,
+        {"units": "m", "long_name": "elastic transverse displacement w, body frame"},
     )
     data["bending_moment"] = xr.Variable(
         dims, moment, {"units": "N m", "long_name": "bending moment EI w_XX along the beam"}
