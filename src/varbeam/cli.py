@@ -23,6 +23,17 @@ app = typer.Typer(
 EXIT_INPUT = 2
 EXIT_INCOMPLETE = 1
 
+# options shared by several commands
+ScenarioArg = Annotated[str, typer.Argument(help="built-in scenario name or a TOML file")]
+CsvOption = Annotated[Path | None, typer.Option("--csv", help="write the time series as CSV")]
+PlotOption = Annotated[
+    Path | None, typer.Option("--plot", help="write Figures 3 and 4 (PNG) into this directory")
+]
+FlushOption = Annotated[
+    float, typer.Option("--flush-every", help="rewrite OUTPUT.partial every S wall seconds")
+]
+DebugOption = Annotated[bool, typer.Option("--debug", help="show tracebacks")]
+
 
 def _stderr():
     from rich.console import Console
@@ -104,12 +115,10 @@ def _summary(result) -> None:
 
 @app.command()
 def run(
-    scenario: Annotated[str, typer.Argument(help="built-in scenario name or a TOML file")],
+    scenario: ScenarioArg,
     output: Annotated[Path | None, typer.Option("--output", "-o", help="write NetCDF here")] = None,
-    csv: Annotated[Path | None, typer.Option("--csv", help="write the time series as CSV")] = None,
-    plot: Annotated[
-        Path | None, typer.Option("--plot", help="write Figures 3 and 4 (PNG) here")
-    ] = None,
+    csv: CsvOption = None,
+    plot: PlotOption = None,
     modes: Annotated[
         str | None, typer.Option("--modes", help="Craig-Bampton modes B[,A] (0: full model)")
     ] = None,
@@ -117,10 +126,8 @@ def run(
         float | None,
         typer.Option("--checkpoint-every", help="store the integrator state every T s (sim.)"),
     ] = None,
-    flush_every: Annotated[
-        float, typer.Option("--flush-every", help="rewrite OUTPUT.partial every S wall seconds")
-    ] = 5.0,
-    debug: Annotated[bool, typer.Option("--debug", help="show tracebacks")] = False,
+    flush_every: FlushOption = 5.0,
+    debug: DebugOption = False,
 ) -> None:
     """Run a scenario and write its results."""
     from .scenario import ScenarioError
@@ -167,12 +174,10 @@ def _finish(result, output: Path | None, csv: Path | None, plot: Path | None, na
 @app.command()
 def resume(
     output: Annotated[Path, typer.Argument(help="the run's output file RUN.nc")],
-    csv: Annotated[Path | None, typer.Option("--csv", help="write the time series as CSV")] = None,
-    plot: Annotated[Path | None, typer.Option("--plot", help="write Figures 3 and 4 here")] = None,
-    flush_every: Annotated[
-        float, typer.Option("--flush-every", help="rewrite OUTPUT.partial every S wall seconds")
-    ] = 5.0,
-    debug: Annotated[bool, typer.Option("--debug", help="show tracebacks")] = False,
+    csv: CsvOption = None,
+    plot: PlotOption = None,
+    flush_every: FlushOption = 5.0,
+    debug: DebugOption = False,
 ) -> None:
     """Continue a killed or interrupted run from its last checkpoint."""
     from .results.recorder import load_checkpoint
@@ -211,10 +216,7 @@ def show(name: Annotated[str, typer.Argument(help="built-in scenario name")]) ->
 
 
 @app.command()
-def validate(
-    scenario: Annotated[str, typer.Argument(help="built-in scenario name or a TOML file")],
-    debug: Annotated[bool, typer.Option("--debug", help="show tracebacks")] = False,
-) -> None:
+def validate(scenario: ScenarioArg, debug: DebugOption = False) -> None:
     """Check a scenario without running it."""
     from .scenario import ScenarioError
     from .simulation import build_system, preflight
@@ -239,7 +241,7 @@ def validate(
 
 @app.command()
 def compare(
-    scenario: Annotated[str, typer.Argument(help="built-in scenario name or a TOML file")],
+    scenario: ScenarioArg,
     modes: Annotated[
         str, typer.Option("--modes", help="bending-mode counts of the reduced models, e.g. 1,2,4")
     ] = "1,2,4",
@@ -248,7 +250,7 @@ def compare(
     repeats: Annotated[
         int, typer.Option("--repeats", help="time each model this many times, keep the fastest")
     ] = 3,
-    debug: Annotated[bool, typer.Option("--debug", help="show tracebacks")] = False,
+    debug: DebugOption = False,
 ) -> None:
     """Full model against Craig-Bampton models: Fig. 4 overlay and Table 2 (Markdown, CSV)."""
     from .comparison import compare as run_compare
