@@ -2,8 +2,11 @@
 
 Options: ``--quick`` (a short smoke run), ``--only CASE[,CASE]``, ``--json FILE``
 (one JSON object per measurement). Every run is appended to
-``benchmarks/results/history.jsonl`` with its provenance (git commit and dirty
-flag, machine, date, versions), unless ``--no-history``.
+``benchmarks/results/history.jsonl`` (unless ``--no-history``): first a
+``"record": "run"`` line with the full provenance (git commit and dirty flag,
+machine, date, versions, load average), then one line per measurement
+(``"record": "measurement"``) and per target (``"record": "target"``), each with
+``run`` = {run_id, date, commit, dirty, quick}. ``--json`` writes the same lines.
 """
 
 from __future__ import annotations
@@ -17,7 +20,16 @@ from collections.abc import Callable, Sequence
 from pathlib import Path
 
 from . import compilation, peer, scaling, seed, startup, work_precision
-from .common import HISTORY, Context, log, print_table, run_metadata, write_json_lines
+from .common import (
+    HISTORY,
+    Context,
+    log,
+    print_table,
+    provenance,
+    run_metadata,
+    run_record,
+    write_json_lines,
+)
 
 CASES: dict[str, Callable[[Context], None]] = {
     compilation.CASE: compilation.run,
@@ -117,7 +129,10 @@ def main(argv: Sequence[str] | None = None) -> int:
     meta["cases"] = names
     meta["case_wall_s"] = elapsed
     meta["failed_cases"] = failed
-    records = [{**r, "run": meta} for r in ctx.records + [t.as_record() for t in ctx.targets]]
+    run = provenance(meta)
+    records = [run_record(meta)] + [
+        {**r, "run": run} for r in ctx.records + [t.as_record() for t in ctx.targets]
+    ]
     if args.json:
         write_json_lines(Path(args.json), records, append=False)
         print(f"wrote {args.json} ({len(records)} records)")

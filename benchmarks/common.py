@@ -430,18 +430,16 @@ def _git(*args: str) -> str | None:
         )
     except (OSError, subprocess.SubprocessError):
         return None
-    return out.stdout.strip()
+    return out.stdout
 
 
 def git_info() -> dict[str, Any]:
     """Commit, dirty flag and changed paths (benchmark results excluded)."""
-    status = _git("status", "--porcelain")
-    paths = []
-    for line in (status or "").splitlines():
-        path = line[3:].strip()
-        if not path.startswith("benchmarks/results"):
-            paths.append(path)
-    return {"commit": _git("rev-parse", "HEAD"), "dirty": bool(paths), "dirty_paths": paths}
+    status = _git("status", "--porcelain") or ""
+    paths = [line[3:] for line in status.splitlines() if len(line) > 3]
+    paths = [p for p in paths if not p.startswith("benchmarks/results")]
+    commit = (_git("rev-parse", "HEAD") or "").strip() or None
+    return {"commit": commit, "dirty": bool(paths), "dirty_paths": paths}
 
 
 def cpu_model() -> str:
@@ -502,6 +500,23 @@ def run_metadata(quick: bool, argv: Sequence[str]) -> dict[str, Any]:
         "argv": list(argv),
         "numba_cache_dir": os.environ.get("NUMBA_CACHE_DIR"),
     }
+
+
+def provenance(meta: dict[str, Any]) -> dict[str, Any]:
+    """The compact provenance stored with every record (the full one is the run record)."""
+    return {
+        "run_id": meta["run_id"],
+        "date": meta["date"],
+        "commit": meta["git"]["commit"],
+        "dirty": meta["git"]["dirty"],
+        "quick": meta["quick"],
+    }
+
+
+def run_record(meta: dict[str, Any]) -> dict[str, Any]:
+    """The run's full provenance as one JSON-lines record (first line of each run)."""
+    empty = dict.fromkeys(("scenario", "model", "elements", "wall_s", "steps", "tip_x_error_m"))
+    return {"record": "run", "case": None, **empty, **meta}
 
 
 def write_json_lines(path: Path, records: Iterable[dict[str, Any]], append: bool) -> None:

@@ -246,6 +246,8 @@ def run(ctx: Context) -> None:
     n_ref, h_ref = (20, 1e-4) if ctx.quick else (40, 5e-5)
     cheapest_rows = []
     converged_rows = []
+    candidate_rows = []
+    check_rows = []
     for theta0 in px.THETA0_CASES:
         lab = theta_label(theta0)
         # ---- converged solutions
@@ -316,6 +318,30 @@ def run(ctx: Context) -> None:
             cur = best.get(cand.family)
             if cur is None or cand.timed.solve_s < cur.timed.solve_s:
                 best[cand.family] = cand
+        for el, steps, err, wall in ex_best.candidates:
+            candidate_rows.append(
+                (lab, "Exudyn", f"{el} el", f"steps={steps}", fmt_m(err), fmt_s(wall))
+            )
+        for cand in found:
+            candidate_rows.append(
+                (
+                    lab,
+                    "varbeam",
+                    cand.label,
+                    cand.setting,
+                    fmt_m(cand.error_m),
+                    fmt_s(cand.timed.solve_s),
+                )
+            )
+        check_rows.append(
+            (
+                lab,
+                f"n={n_ref}, h={h_ref:g}",
+                fmt_m(vb_check),
+                f"{ex_el} el, {ex_steps} steps",
+                fmt_m(ex_check),
+            )
+        )
         for cand in found:
             ctx.add_timed(
                 CASE,
@@ -381,6 +407,18 @@ def run(ctx: Context) -> None:
                 stiffness_factor=factor, relative_tolerance=1e-6,
             )  # fmt: skip
             converged_rows.append(compare_converged(ctx, theta0, factor, vb_stiff, ex_stiff))
+    print_table(
+        "peer: converged solutions and their self-checks (max |tip X| change when the step "
+        "is doubled)",
+        ("theta0", "varbeam", "vs 2h", "Exudyn", "vs steps/2"),
+        check_rows,
+    )
+    print_table(
+        f"peer: admissible minimum of every walk (within {TOLERANCE * 1e3:g} mm at this and every "
+        "finer setting), timed",
+        ("theta0", "code", "model", "setting", "error [m]", "solve"),
+        candidate_rows,
+    )
     print_table(
         f"peer: cheapest settings within {TOLERANCE * 1e3:g} mm of the own converged tip X "
         "(wall: median; varbeam 'solve' = stepper construction + loop, vs Exudyn's SolveDynamic)",

@@ -31,7 +31,11 @@ def test_rigid_limit_matches_the_variable_length_pendulum(rate):
     (omega h)^2/12 per radian swept, ~6e-6 rad over 5 s at h = 5e-4 s). Together they
     stay below 3e-5 rad; the pumped extraction case is the larger.
     """
-    res = run_stiff(rate, 1e4, 5e-4)
+    if rate < 0:  # at L = 0.5 m the stiff beam's first bending period is 0.94 ms: told so
+        with pytest.warns(UserWarning, match="does not resolve the first bending mode"):
+            res = run_stiff(rate, 1e4, 5e-4)
+    else:
+        res = run_stiff(rate, 1e4, 5e-4)
     t = res["time"].values
     ref = rigid_pendulum(-5 * math.pi / 12, lambda s: (1 + rate * s, rate, 0.0), t, M_PER_L)
     error = np.max(np.abs(res["theta"].values - ref["theta"]))
