@@ -22,7 +22,14 @@ as stepper construction (initial accelerations) plus time loop, and the time
 loop alone is shown too.
 
 Also reported: the difference between the two codes' converged solutions, and
-the same for a beam 10 times stiffer (see the report for why they differ).
+the same for a beam 10 times stiffer, split into a smooth part (moving average
+over one period of the first bending vibration) and the vibration part, with the
+dominant vibration frequency of each code's elastic tip X (tip X minus the rigid
+rod's). varbeam's body is linear in the floating frame: it has the centrifugal
+softening of the bending modes but not the geometric (tension) stiffening of
+Exudyn's geometrically exact cable, so its bending vibration runs slightly
+slower and the two vibrations drift out of phase; the difference is then of the
+order of the vibration amplitude, which scales like 1 / E.
 """
 
 from __future__ import annotations
@@ -194,6 +201,34 @@ def _window(t: np.ndarray, d: np.ndarray, lo: float, hi: float) -> float:
     return float(np.max(np.abs(d[keep])))
 
 
+#: Period (s) of the first pinned-free bending mode of the seed beam (11.6 Hz)
+VIBRATION_PERIOD = 0.086
+
+
+def split_vibration(t: np.ndarray, d: np.ndarray, period: float) -> tuple[np.ndarray, np.ndarray]:
+    """(smooth, vibration) parts of a signal: moving average over one ``period`` (s) and rest.
+
+    The first and last period are dropped (edge effects of the average).
+    """
+    width = max(1, int(np.rint(period / (t[1] - t[0]))))
+    smooth = np.convolve(d, np.ones(width) / width, mode="same")[width:-width]
+    return smooth, d[width:-width] - smooth
+
+
+def vibration_peak_hz(t: np.ndarray, x: np.ndarray, period: float) -> float:
+    """Frequency (Hz) of the strongest vibration in ``x`` above half of 1 / ``period``.
+
+    Hann window and 8-fold zero padding (the record is 5 s: 0.2 Hz bins, the
+    padding locates a single dominant peak more finely).
+    """
+    _, vib = split_vibration(t, x, period)
+    size = 8 * vib.size
+    freq = np.fft.rfftfreq(size, t[1] - t[0])
+    power = np.abs(np.fft.rfft(vib * np.hanning(vib.size), size))
+    band = freq > 0.5 / period
+    return float(freq[band][np.argmax(power[band])])
+
+
 def compare_converged(
     ctx: Context, theta0: float, stiffness: float, vb: Timed, ex: dict[str, Any]
 ) -> tuple[Any, ...]:
@@ -202,8 +237,14 @@ def compare_converged(
     ex_x = np.interp(t, ex["time"], ex["tip_x"])
     rigid_x = px.LENGTH * np.cos(px.rigid_pendulum_angle(theta0, t))
     d = vb.tip_x - ex_x
+    period = VIBRATION_PERIOD / math.sqrt(stiffness)
+    smooth, vibration = split_vibration(t, d, period)
     out = {
         "max_vb_minus_exudyn_m": _window(t, d, 0.0, 5.0),
+        "max_smooth_part_m": float(np.max(np.abs(smooth))),
+        "max_vibration_part_m": float(np.max(np.abs(vibration))),
+        "vibration_hz_varbeam": vibration_peak_hz(t, vb.tip_x - rigid_x, period),
+        "vibration_hz_exudyn": vibration_peak_hz(t, ex_x - rigid_x, period),
         "max_0_1s_m": _window(t, d, 0.0, 1.0),
         "max_4_5s_m": _window(t, d, 4.0, 5.0),
         "max_vb_minus_rigid_m": _window(t, vb.tip_x - rigid_x, 0.0, 5.0),
@@ -229,8 +270,11 @@ def compare_converged(
         fmt_m(out["max_vb_minus_exudyn_m"]),
         fmt_m(out["max_0_1s_m"]),
         fmt_m(out["max_4_5s_m"]),
+        fmt_m(out["max_smooth_part_m"]),
+        fmt_m(out["max_vibration_part_m"]),
         fmt_m(out["max_vb_minus_rigid_m"]),
         fmt_m(out["max_exudyn_minus_rigid_m"]),
+        f"{out['vibration_hz_varbeam']:.2f} / {out['vibration_hz_exudyn']:.2f}",
     )
 
 
@@ -439,6 +483,17 @@ def run(ctx: Context) -> None:
     print_table(
         "peer: converged solutions, varbeam (full, n = "
         f"{n_ref}, h = {h_ref:g} s) against Exudyn, max |tip X difference| [m]",
-        ("theta0", "E", "vb-exudyn 0-5 s", "0-1 s", "4-5 s", "vb-rigid", "exudyn-rigid"),
+        (
+            "theta0",
+            "E",
+            "vb-exudyn 0-5 s",
+            "0-1 s",
+            "4-5 s",
+            "smooth part",
+            "vibration part",
+            "vb-rigid",
+            "exudyn-rigid",
+            "f_vib vb / exudyn [Hz]",
+        ),
         converged_rows,
     )
