@@ -216,45 +216,52 @@ def make_stepper(system: AssembledSystem, scenario: Scenario, t_end: float) -> S
 
 
 class DivergenceGuard:
-    """Stops a run whose kinetic energy explodes (an :class:`~varbeam.integrate.Observer`).
+    """Stops a run whose motion explodes (an :class:`~varbeam.integrate.Observer`).
 
     The energy scale of the problem is the initial total energy plus the work
     gravity can do over the longest beam, plus the kinetic energy that a hub could
-    give the beam at its peak rate; a kinetic energy above ``factor`` times that
-    scale cannot be physical and stops the run with the time, the step and the
-    likely cause.
+    give the beam at its peak rate. A speed that would carry more than ``factor``
+    times that energy, or an elastic displacement beyond ten beam lengths, cannot
+    be physical (nor within the linear theory) and stops the run with the time,
+    the step and the likely cause. The test is a few vector norms per chunk, so it
+    costs nothing next to the time loop.
     """
 
     def __init__(self, system: AssembledSystem, t_end: float, factor: float = 1e4):
         from .results.recovery import energies
 
-        self._energies = energies
         self.system = system
         model = system.model
         q0, v0 = system.initial_state()
         e0 = energies(system, np.array([0.0]), q0[None, :], v0[None, :])
         total0 = abs(sum(float(v[0]) for v in e0.values()))
         times = np.linspace(0.0, t_end, 201)
-        longest = max(model.length.value(float(t)) for t in times)
-        mass = model.beam.mass_per_length * longest + model.tip_mass
+        self.longest = max(model.length.value(float(t)) for t in times)
+        mass = model.beam.mass_per_length * self.longest + model.tip_mass
         g = float(np.hypot(*model.gravity))
-        scale = total0 + mass * g * longest + 1.0
+        scale = total0 + mass * g * self.longest + 1.0
         if isinstance(model.support, HubSupport):
             rate = max(abs(model.support.angle.rate(float(t))) for t in times)
-            scale += 0.5 * mass * (rate * longest) ** 2
-        self.limit = factor * scale
+            scale += 0.5 * mass * (rate * self.longest) ** 2
         self.factor = factor
+        # the speed at which the whole mass would carry factor * scale of kinetic energy
+        self.speed_limit = float(np.sqrt(2.0 * factor * scale / mass))
 
     def next_stop(self, t: float) -> float | None:
         return None
 
     def after_chunk(self, stepper: Stepper, times, samples) -> None:
-        kinetic = float(
-            self._energies(
-                self.system, np.array([stepper.t]), stepper.q[None, :], stepper.v[None, :]
-            )["kinetic"][0]
+        layout = self.system.layout
+        nodal = self.system.integrals.nodal
+        e = nodal(stepper.q[layout.elastic])
+        ed = nodal(stepper.v[layout.elastic])
+        speed = max(
+            float(np.max(np.abs(ed))) if ed.size else 0.0,
+            abs(float(stepper.v[2])) * self.longest,
+            float(np.linalg.norm(stepper.v[0:2])),
         )
-        if np.isfinite(kinetic) and kinetic <= self.limit:
+        stretch = float(np.max(np.abs(e))) if e.size else 0.0
+        if np.isfinite(speed) and speed <= self.speed_limit and stretch <= 10.0 * self.longest:
             return
         h = getattr(stepper, "_last_h", None) or 0.0
         hint = (
@@ -263,9 +270,14 @@ class DivergenceGuard:
             else "a step too large for the motion (reduce solver.step or use "
             "solver.adaptive = true) or an unstable parameter set"
         )
+        what = (
+            f"elastic displacement {stretch:.3g} m, more than ten beam lengths"
+            if stretch > 10.0 * self.longest
+            else f"speed {speed:.3g} m/s, which would carry more than {self.factor:g} times "
+            "the energy scale of the problem"
+        )
         raise StopIntegration(
-            f"the run is diverging: kinetic energy {kinetic:.3g} J at t = {stepper.t:.6g} s "
-            f"(step {h:.3g} s) exceeds {self.factor:g} times the energy scale of the problem; "
+            f"the run is diverging at t = {stepper.t:.6g} s (step {h:.3g} s): {what}; "
             f"likely cause: {hint}"
         )
 

@@ -162,7 +162,7 @@ def integrate(
     adaptive_chunk = chunk is None
     span = max(t_end - stepper.t, 1e-9)
     chunk = span / 200.0 if chunk is None else chunk
-    start = _time.perf_counter()
+    wall = 0.0
     try:
         while stepper.t < t_end - 1e-12 * max(1.0, abs(t_end)):
             t_stop = min(t_end, stepper.t + chunk)
@@ -172,8 +172,11 @@ def integrate(
                     t_stop = min(t_stop, stop)
             k0 = k
             tic = _time.perf_counter()
-            got = stepper.advance(t_stop, t_end, out_t[k:])
-            elapsed = _time.perf_counter() - tic
+            try:
+                got = stepper.advance(t_stop, t_end, out_t[k:])
+            finally:
+                elapsed = _time.perf_counter() - tic
+                wall += elapsed  # the time loop only: observers and progress are not counted
             samples.extend(got)
             k += len(got)
             for obs in observers:
@@ -192,7 +195,6 @@ def integrate(
         complete, message = False, str(exc)
     except KeyboardInterrupt:
         complete, message = False, f"interrupted at t = {stepper.t:.6g} s"
-    wall = _time.perf_counter() - start
     nq, nc = system.n_coordinates, system.n_multipliers
     times = out_t[: len(samples)]
     if samples:
