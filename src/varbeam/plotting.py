@@ -69,23 +69,36 @@ def plot_shapes(result: SimulationResult, path: str | Path, title: str | None = 
 def plot_tip_and_rotation(
     results: Sequence[tuple[str, SimulationResult]], path: str | Path, title: str | None = None
 ) -> Path:
-    """Figure 4: tip X (m) and body rotation theta (rad) against time, one line per result."""
-    fig, (ax1, ax2) = _figure(7, 6, rows=2, sharex=True)
+    """Figure 4: tip X (m) and body rotation theta (rad) against time, one line per result.
+
+    With several results a third panel shows each one's tip X minus the first's (mm),
+    which the overlay cannot resolve.
+    """
+    rows = 3 if len(results) > 1 else 2
+    fig, axes = _figure(7, 3.0 * rows, rows=rows, sharex=True)
+    ax1, ax2 = axes[0], axes[1]
     styles = ["-", "--", "-.", ":"]
+    ref = results[0][1].dataset
     for k, (label, res) in enumerate(results):
         ds = res.dataset
         ls = styles[k % len(styles)]
         ax1.plot(ds["time"].values, ds["tip_x"].values, ls, lw=1.6, label=label)
         ax2.plot(ds["time"].values, ds["theta"].values, ls, lw=1.6, label=label)
+        if rows == 3 and k > 0:
+            n = min(ds.sizes["time"], ref.sizes["time"])
+            diff = 1e3 * (ds["tip_x"].values[:n] - ref["tip_x"].values[:n])
+            axes[2].plot(ds["time"].values[:n], diff, ls, lw=1.2, color=f"C{k}", label=label)
     ax1.set_ylabel("tip X (m)")
     ax2.set_ylabel("theta (rad)")
-    ax2.set_xlabel("time (s)")
-    for ax in (ax1, ax2):
+    if rows == 3:
+        axes[2].set_ylabel(f"tip X - {results[0][0]} (mm)")
+    axes[-1].set_xlabel("time (s)")
+    for ax in axes:
         ax.grid(True, alpha=0.3)
         ax.legend(fontsize=8)
     if title:
         ax1.set_title(title)
-    return _save(fig, path, left=0.12, right=0.97, bottom=0.09, top=0.94, hspace=0.1)
+    return _save(fig, path, left=0.12, right=0.97, bottom=0.07, top=0.95, hspace=0.1)
 
 
 def write_figures(
