@@ -298,13 +298,29 @@ def _provenance(scenario: Scenario, notes: list[str]) -> dict:
     }
 
 
+@dataclass
+class _Prepared:
+    """Everything a run needs before its time loop."""
+
+    scenario: Scenario
+    disc: Discretisation
+    stepper: Stepper
+    t_end: float
+    stop_reason: str | None
+    notes: list[str]
+
+
+def _prepare(scenario: Scenario) -> _Prepared:
+    """Model, checks, assembled system and stepper of a scenario."""
+    model = scenario.to_model()
+    t_end, stop_reason, notes = preflight(scenario, model)
+    disc = build_system(scenario, model)
+    stepper = make_stepper(disc.system, scenario, t_end)
+    return _Prepared(scenario, disc, stepper, t_end, stop_reason, notes)
+
+
 def _run(
-    scenario: Scenario,
-    disc: Discretisation,
-    stepper: Stepper,
-    t_end: float,
-    stop_reason: str | None,
-    notes: list[str],
+    run: _Prepared,
     progress: Callable[[float], None] | None,
     output: str | Path | None,
     checkpoint_every: float | None,
@@ -312,6 +328,8 @@ def _run(
     previous: RawSolution | None = None,
 ) -> SimulationResult:
     """Integrate, record and post-process (shared by :func:`simulate` and :func:`resume`)."""
+    scenario, disc, stepper, t_end = run.scenario, run.disc, run.stepper, run.t_end
+    stop_reason, notes = run.stop_reason, run.notes
     system = disc.system
     attrs = _provenance(scenario, notes)
     attrs["checkpoint_every_s"] = float(checkpoint_every or 0.0)
@@ -416,26 +434,12 @@ def simulate(
         result holds everything computed before the failure and
         ``result.complete`` is False.
     """
-    model = scenario.to_model()
-    t_end, stop_reason, notes = preflight(scenario, model)
-    for note in notes:
-        warnings.warn(note, stacklevel=2)
     if checkpoint_every is not None and not checkpoint_every > 0.0:
         raise ScenarioError(f"--checkpoint-every must be > 0 s, got {checkpoint_every}")
-    disc = build_system(scenario, model)
-    stepper = make_stepper(disc.system, scenario, t_end)
-    return _run(
-        scenario,
-        disc,
-        stepper,
-        t_end,
-        stop_reason,
-        notes,
-        progress,
-        output,
-        checkpoint_every,
-        flush_every,
-    )
+    run = _prepare(scenario)
+    for note in run.notes:
+        warnings.warn(note, stacklevel=2)
+    return _run(run, progress, output, checkpoint_every, flush_every)
 
 
 def resume(
@@ -452,23 +456,7 @@ def resume(
     from .scenario import parse_scenario
 
     ck = load_checkpoint(path)
-    scenario = parse_scenario(ck.scenario_toml, f"{path} (stored scenario)")
-    model = scenario.to_model()
-    t_end, stop_reason, notes = preflight(scenario, model)
-    disc = build_system(scenario, model)
-    stepper = make_stepper(disc.system, scenario, t_end)
-    stepper.load_state_dict(ck.state)
+    run = _prepare(parse_scenario(ck.scenario_toml, f"{path} (stored scenario)"))
+    run.stepper.load_state_dict(ck.state)
     every = ck.attrs.get("checkpoint_every_s")
-    return _run(
-        scenario,
-        disc,
-        stepper,
-        t_end,
-        stop_reason,
-        notes,
-        progress,
-        path,
-        float(every) if every else None,
-        flush_every,
-        previous=ck.raw,
-    )
+    return _run(run, progress, path, float(every) if every else None, flush_every, ck.raw)
