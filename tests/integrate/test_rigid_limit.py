@@ -29,7 +29,8 @@ def test_rigid_limit_matches_the_variable_length_pendulum(rate):
     The difference has two parts: the residual flexibility, which falls as 1/E (static
     sag ~ 0.05 m / 1e4 = 5e-6 m), and the O(h^2) time error of generalized-alpha (about
     (omega h)^2/12 per radian swept, ~6e-6 rad over 5 s at h = 5e-4 s). Together they
-    stay below 3e-5 rad; the pumped extraction case is the larger.
+    stay below 1.5e-5 rad (measured: 7.4e-7 extension, 5.3e-6 extraction, which is
+    pumped and ends at L = 0.5 m).
     """
     if rate < 0:  # at L = 0.5 m the stiff beam's first bending period is 0.94 ms: told so
         with pytest.warns(UserWarning, match="does not resolve the first bending mode"):
@@ -39,7 +40,7 @@ def test_rigid_limit_matches_the_variable_length_pendulum(rate):
     t = res["time"].values
     ref = rigid_pendulum(-5 * math.pi / 12, lambda s: (1 + rate * s, rate, 0.0), t, M_PER_L)
     error = np.max(np.abs(res["theta"].values - ref["theta"]))
-    assert error < 3e-5
+    assert error < 1.5e-5
     # and the flexible beam (E x 1) differs clearly: the check can fail
     flexible = run_stiff(rate, 1.0, 5e-4)
     assert np.max(np.abs(flexible["theta"].values - ref["theta"])) > 30 * error
@@ -54,5 +55,5 @@ def test_tip_mass_changes_the_rigid_limit_as_theory_says():
     ref = rigid_pendulum(-5 * math.pi / 12, length, t, M_PER_L, tip_mass=m_t)
     without = rigid_pendulum(-5 * math.pi / 12, length, t, M_PER_L)
     error = np.max(np.abs(res["theta"].values - ref["theta"]))
-    assert error < 3e-5
+    assert error < 1.5e-5  # measured 6.9e-7
     assert np.max(np.abs(ref["theta"] - without["theta"])) > 1e3 * error

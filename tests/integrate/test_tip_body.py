@@ -31,7 +31,8 @@ def test_energy_is_conserved_at_constant_length():
 def test_rigid_limit_is_a_variable_length_double_pendulum(rate):
     """E x 1e4: theta and the body angle follow the rigid double pendulum whose first link is
     fed at the pin (tests/integrate/rigid_models.py). Tolerance as for the single pendulum:
-    residual flexibility ~1e-5 and the O(h^2) time error at h = 2.5e-4 s."""
+    residual flexibility and the O(h^2) time error at h = 2.5e-4 s, with the body's faster
+    swing: 2e-5 rad (measured 6e-7 for theta, 4.5e-6 to 5.8e-6 for the body angle)."""
     sc = scenario(
         "crane-payload",
         tip_body=BODY,
@@ -48,6 +49,6 @@ def test_rigid_limit_is_a_variable_length_double_pendulum(rate):
         M_PER_L,
         body=(BODY["mass"], BODY["inertia"], BODY["offset"], BODY["angle"]),
     )
-    assert np.max(np.abs(res["theta"].values - ref["theta"])) < 5e-5
-    assert np.max(np.abs(res["tip_body_angle"].values - ref["phi"])) < 5e-5
+    assert np.max(np.abs(res["theta"].values - ref["theta"])) < 2e-5
+    assert np.max(np.abs(res["tip_body_angle"].values - ref["phi"])) < 2e-5
     assert np.ptp(ref["phi"]) > 0.5  # the body swings through a large angle
