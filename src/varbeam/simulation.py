@@ -241,7 +241,7 @@ class DivergenceGuard:
         g = float(np.hypot(*model.gravity))
         scale = total0 + mass * g * self.longest + 1.0
         if isinstance(model.support, HubSupport):
-            rate = max(abs(model.support.angle.rate(float(t))) for t in times)
+            rate = max(abs(model.support.angle.rate_at(float(t))) for t in times)
             scale += 0.5 * mass * (rate * self.longest) ** 2
         self.factor = factor
         # the speed at which the whole mass would carry factor * scale of kinetic energy

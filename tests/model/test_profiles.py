@@ -38,6 +38,8 @@ def test_derivatives_are_consistent(profile):
         d1, d2 = fd_derivatives(profile, float(t))
         assert df == pytest.approx(d1, rel=1e-6, abs=1e-8)
         assert ddf == pytest.approx(d2, rel=1e-3, abs=1e-4)
+        # the named accessors are the same numbers (and not shadowed by a field)
+        assert (profile.rate_at(float(t)), profile.acceleration_at(float(t))) == (df, ddf)
 
 
 def test_smooth_ramp_is_c2_and_reaches_target():

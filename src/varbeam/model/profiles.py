@@ -44,11 +44,13 @@ class Profile(ABC):
         """Value f(t)."""
         return self.evaluate(t)[0]
 
-    def rate(self, t: float) -> float:
+    # Named ``*_at`` because ``rate`` is a parameter of ConstantRate: a method of
+    # the same name would be shadowed by the dataclass field.
+    def rate_at(self, t: float) -> float:
         """First derivative df/dt (unit per second)."""
         return self.evaluate(t)[1]
 
-    def acceleration(self, t: float) -> float:
+    def acceleration_at(self, t: float) -> float:
         """Second derivative d2f/dt2 (unit per second squared)."""
         return self.evaluate(t)[2]
 
