@@ -42,13 +42,16 @@ TIME_SERIES: dict[str, tuple[str, str]] = {
         "power entering through the root with the fed material (dE/dt without support, damping)",
     ),
     "power_support": ("W", "power of the support reactions (hub torque)"),
-    "constraint_violation": ("m", "largest |C(q)| of the support constraints"),
+    "constraint_violation": ("m", "|R|, the distance of the beam root from the pin"),
     "pin_force_x": ("N", "force of the support on the beam, inertial X"),
     "pin_force_y": ("N", "force of the support on the beam, inertial Y"),
     "root_moment": ("N m", "bending moment EI w_XX at the root (from the elastic coordinates)"),
     "root_axial_force": ("N", "axial force EA u_X at the root (from the elastic coordinates)"),
 }
-HUB_SERIES = {"hub_torque": ("N m", "torque of the hub on the beam")}
+HUB_SERIES = {
+    "hub_torque": ("N m", "torque of the hub on the beam"),
+    "hub_angle_error": ("rad", "theta minus the prescribed hub angle"),
+}
 TIP_BODY_SERIES = {
     "tip_body_angle": ("rad", "absolute angle of the tip body's pin-to-centre line"),
     "tip_body_x": ("m", "inertial X of the tip body's centre of mass"),
@@ -167,9 +170,8 @@ def compute_series(
     en = recovery.energies(system, t, q, v)
     roots = recovery.root_loads(system, t, q)
     power = [power_balance(system, *row) for row in zip(t, q, v, a, lam, strict=True)]
-    violation = np.array(
-        [np.max(np.abs(system.constraint(float(s), qq))) for s, qq in zip(t, q, strict=True)]
-    )
+    # rows of C(t, q): R_x, R_y (m), then theta - theta_hub(t) (rad) for a hub
+    residual = np.array([system.constraint(float(s), qq) for s, qq in zip(t, q, strict=True)])
     values = {
         "theta": q[:, 2],
         "theta_rate": v[:, 2],
@@ -184,7 +186,7 @@ def compute_series(
         "energy_gravity": en["gravity"],
         "power_feed": np.array([p["feed"] for p in power]),
         "power_support": np.array([p["support"] for p in power]),
-        "constraint_violation": violation,
+        "constraint_violation": np.hypot(residual[:, 0], residual[:, 1]),
         "pin_force_x": -lam[:, 0],
         "pin_force_y": -lam[:, 1],
         "root_moment": roots["moment"],
@@ -192,6 +194,7 @@ def compute_series(
     }
     if "hub_torque" in names:
         values["hub_torque"] = -lam[:, 2]
+        values["hub_angle_error"] = residual[:, 2]
     if "tip_body_angle" in names:
         body = recovery.tip_body_position(system, t, q, v)
         values["tip_body_angle"] = body["angle"]

@@ -1,0 +1,98 @@
+"""Every scenario option reaches the end of a short run with finite results.
+
+The physics of each option is tested against known answers elsewhere; this sweep
+catches the plumbing: an option combination that crashes before or during the run
+(a hub with a constant-rate angle once did, in the divergence guard).
+"""
+
+import itertools
+
+import numpy as np
+import pytest
+import tomli_w
+
+from varbeam.scenario import load_scenario, parse_scenario
+from varbeam.simulation import simulate
+
+LENGTH_PROFILES = {
+    "constant": {"kind": "constant_rate", "rate": 0.1},
+    "ramp": {"kind": "smooth_ramp", "target_length": 0.8, "duration": 0.2},
+    "table": {"kind": "table", "times": [0.0, 0.1, 0.3], "lengths": [1.0, 1.03, 1.01]},
+}
+SUPPORTS = {
+    "pin": {"kind": "pin"},
+    "hub-spin-up": {
+        "kind": "hub",
+        "angle": {"kind": "spin_up", "initial": -1.0, "final_rate": 2.0, "duration": 0.2},
+    },
+    "hub-constant": {"kind": "hub", "angle": {"kind": "constant_rate", "initial": -1, "rate": 1}},
+    "hub-ramp": {
+        "kind": "hub",
+        "angle": {"kind": "smooth_ramp", "initial": -1.0, "target": 0.0, "duration": 0.2},
+    },
+    "hub-table": {
+        "kind": "hub",
+        "angle": {"kind": "table", "times": [0.0, 0.15, 0.3], "angles": [-1.0, -0.9, -0.7]},
+    },
+}
+TIPS = {
+    "none": {},
+    "mass": {"loads": {"tip_mass": 0.5}},
+    "body": {"tip_body": {"mass": 1.0, "inertia": 0.01, "offset": 0.1}},
+}
+SOLVERS = {
+    "fixed": {},
+    "adaptive": {"adaptive": True},
+    "radau": {"method": "radau"},
+    "reference": {"backend": "reference"},
+}
+REDUCTIONS = {
+    "full": {"method": "none"},
+    "cms-2-1": {"method": "craig-bampton", "bending_modes": 2, "axial_modes": 1},
+}
+
+
+def build(length_profile, support, tip, solver, reduction):
+    data = load_scenario("spaghetti").model_dump(mode="json", exclude_none=True)
+    data["length_profile"] = length_profile
+    data["support"] = support
+    data["solver"].update({"t_end": 0.3, "step": 1e-3, **solver})
+    data["reduction"] = reduction
+    data["output"] = {"interval": 0.01, "snapshots": [0.0, 0.3], "stations": 11}
+    for section, values in tip.items():
+        data.setdefault(section, {}).update(values)
+    return parse_scenario(tomli_w.dumps(data), "sweep")
+
+
+# Each length profile, support, tip and solver at least once, in a rotation that also
+# pairs every support with every tip (a Latin-square-like cover, not the full product).
+CASES = [
+    (lp, sup, tip, sol, red)
+    for (i, sup), (j, tip) in itertools.product(enumerate(SUPPORTS), enumerate(TIPS))
+    for lp, sol, red in [
+        (
+            list(LENGTH_PROFILES)[(i + j) % 3],
+            list(SOLVERS)[(i + 2 * j) % 4],
+            list(REDUCTIONS)[(i + j) % 2],
+        )
+    ]
+]
+
+
+@pytest.mark.parametrize("case", CASES, ids=["/".join(c) for c in CASES])
+def test_option_combination_runs_to_the_end(case):
+    lp, sup, tip, sol, red = case
+    sc = build(LENGTH_PROFILES[lp], SUPPORTS[sup], TIPS[tip], SOLVERS[sol], REDUCTIONS[red])
+    res = simulate(sc)
+    assert res.complete, res.message
+    assert float(res["time"].values[-1]) == pytest.approx(0.3)
+    for name, var in res.dataset.data_vars.items():
+        if var.dtype.kind == "f":
+            assert np.all(np.isfinite(var.values)), name
+    assert np.max(res["constraint_violation"].values) < 1e-12  # R = 0 is linear: exact
+    if "hub_angle_error" in res.dataset:
+        # fixed steps sample step ends, where theta = theta_hub(t) holds to round-off;
+        # adaptive samples between steps are the cubic Hermite interpolant, which meets
+        # the prescribed angle to its own error, O(h^4 d4theta/dt4), ~1e-7 rad here
+        limit = 1e-6 if SOLVERS[sol].get("adaptive") else 1e-12
+        assert np.max(np.abs(res["hub_angle_error"].values)) < limit
