@@ -49,6 +49,8 @@ def scenario(base: str = "spaghetti", **sections):
     if "snapshots" not in sections.get("output", {}):
         snaps = data.get("output", {}).get("snapshots", [])
         data.setdefault("output", {})["snapshots"] = [s for s in snaps if s <= t_end]
+    if data.get("support", {}).get("kind") == "hub" and "initial" not in sections:
+        data.pop("initial", None)  # the hub prescribes theta; the seed's theta(0) is refused
     import tomli_w
 
     return parse_scenario(tomli_w.dumps(data), f"test:{base}")

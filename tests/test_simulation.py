@@ -56,6 +56,8 @@ def build(length_profile, support, tip, solver, reduction):
     data = load_scenario("spaghetti").model_dump(mode="json", exclude_none=True)
     data["length_profile"] = length_profile
     data["support"] = support
+    if support["kind"] == "hub":
+        data.pop("initial")  # theta(0) comes from support.angle.initial
     data["solver"].update({"t_end": 0.3, "step": 1e-3, **solver})
     data["reduction"] = reduction
     data["output"] = {"interval": 0.01, "snapshots": [0.0, 0.3], "stations": 11}

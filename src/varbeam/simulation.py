@@ -69,7 +69,9 @@ class Discretisation:
 def with_modes(scenario: Scenario, bending: int, axial: int = 0) -> Scenario:
     """A copy of ``scenario`` reduced with ``bending`` and ``axial`` modes (0, 0: full)."""
     if bending == 0 and axial == 0:
-        reduction = scenario.reduction.model_copy(update={"method": "none"})
+        reduction = scenario.reduction.model_copy(
+            update={"method": "none", "cutoff_frequency": None}
+        )
     else:
         reduction = scenario.reduction.model_copy(
             update={

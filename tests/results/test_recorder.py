@@ -161,3 +161,24 @@ def test_same_scenario_gives_bit_identical_results():
     assert same_data(a.dataset, b.dataset) == []
     sc = scenario("crane-payload", solver={"t_end": 0.5, "adaptive": True})
     assert same_data(simulate(sc).dataset, simulate(sc).dataset) == []
+
+
+def test_checkpoint_at_a_time_the_fixed_step_grid_misses_by_round_off(tmp_path):
+    """12,000 steps of 1e-3 s end at t = 11.999999999998789, 1.2e-12 s short of the
+    checkpoint at 12 s. The stepper counts that as reached (relative tolerance); the
+    recorder once did not (absolute 1e-12), and the run waited forever. A SIGALRM turns
+    such a hang into a failure instead of a stuck suite."""
+
+    def hang(signum, frame):
+        raise TimeoutError("the run hangs at a checkpoint")
+
+    previous = signal.signal(signal.SIGALRM, hang)
+    signal.alarm(60)
+    try:
+        sc = scenario("spaghetti-cms", solver={"t_end": 12.5})
+        res = simulate(sc, output=tmp_path / "run.nc", checkpoint_every=4.0)
+    finally:
+        signal.alarm(0)
+        signal.signal(signal.SIGALRM, previous)
+    assert res.complete
+    assert float(res["time"].values[-1]) == pytest.approx(12.5)

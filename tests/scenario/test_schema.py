@@ -80,7 +80,7 @@ lengths = [1.0, 1.2, 0.9]
         (("density = 2000.0", "densty = 2000.0"), "did you mean 'density'"),
         (("radius = 0.03", "radius = 0.03\narea = 1.0"), "either beam.radius or"),
         (("[beam]", "[mesh]\nelements = 0\n[beam]"), "mesh.elements"),
-        (("[beam]", "[mesh]\nelements = 100000\n[beam]"), "less than or equal to 5000"),
+        (("[beam]", "[mesh]\nelements = 100000\n[beam]"), "less than or equal to 1000"),
         (
             ("[beam]", "[solver]\nt_end = 1.0\n[output]\nsnapshots = [2.0]\n[beam]"),
             "outside [0, 1.0] s",
@@ -96,6 +96,23 @@ lengths = [1.0, 1.2, 0.9]
             "tip_body.inertia",
         ),
         (("[beam]", "[loads]\ngravity = [0.0]\n[beam]"), "loads.gravity"),
+        (
+            (
+                "[beam]",
+                '[support]\nkind = "hub"\n[support.angle]\nkind = "constant_rate"\n'
+                "rate = 1.0\n[initial]\ntheta = 0.5\n[beam]",
+            ),
+            "not used with support.kind = 'hub'",
+        ),
+        (("[beam]", "[reduction]\ncutoff_frequency = 50.0\n[beam]"), "only used with method"),
+        (
+            (
+                "[beam]",
+                '[reduction]\nmethod = "craig-bampton"\nbending_modes = 3\n'
+                "cutoff_frequency = 50.0\n[beam]",
+            ),
+            "not both",
+        ),
     ],
 )
 def test_bad_input_gives_one_line_naming_the_field(edit, message):

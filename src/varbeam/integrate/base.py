@@ -30,7 +30,18 @@ import numpy as np
 
 from ..formulation.system import AssembledSystem
 
-__all__ = ["IntegratorStats", "StepFailure", "Stepper", "StopIntegration"]
+__all__ = ["IntegratorStats", "StepFailure", "Stepper", "StopIntegration", "reached"]
+
+# Relative tolerance on times: a fixed step accumulates t += h, so after N steps t
+# is off its nominal grid by about N * eps * t. Every "have we got there" test (the
+# steppers, the driver, checkpoints) uses this one criterion; two different ones
+# once left the driver waiting forever for a checkpoint the stepper had reached.
+TIME_TOLERANCE = 1e-12
+
+
+def reached(t: float, target: float) -> bool:
+    """True when time ``t`` (s) is at or past ``target`` (s) up to step round-off."""
+    return t >= target - TIME_TOLERANCE * max(1.0, abs(target))
 
 
 class StepFailure(RuntimeError):
@@ -122,7 +133,7 @@ class Stepper(ABC):
         """
         samples: list[tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]] = []
         k = 0
-        while self.t < t_stop - 1e-12 * max(1.0, abs(t_stop)):
+        while not reached(self.t, t_stop):
             try:
                 self.step(t_end)
             except StepFailure as exc:

@@ -434,6 +434,7 @@ def _advance(
             k, status = _sample(cm, fstate, q, v, a, lam, pq, pv, pa, pl, times, samples, k)
             if status != _OK:
                 return k, status
+        # base.reached(t, t_stop), inlined: the same criterion as the driver's
         if not fstate[_T] < t_stop - 1e-12 * _py_max(1.0, abs(t_stop)):
             return k, _OK
         status = _step(

@@ -15,7 +15,7 @@ from typing import Protocol
 
 import numpy as np
 
-from .base import IntegratorStats, StepFailure, Stepper, StopIntegration
+from .base import IntegratorStats, StepFailure, Stepper, StopIntegration, reached
 
 __all__ = ["Observer", "RawSolution", "integrate"]
 
@@ -164,11 +164,11 @@ def integrate(
     chunk = span / 200.0 if chunk is None else chunk
     wall = 0.0
     try:
-        while stepper.t < t_end - 1e-12 * max(1.0, abs(t_end)):
+        while not reached(stepper.t, t_end):
             t_stop = min(t_end, stepper.t + chunk)
             for obs in observers:
                 stop = obs.next_stop(stepper.t)
-                if stop is not None and stop > stepper.t:
+                if stop is not None and not reached(stepper.t, stop):
                     t_stop = min(t_stop, stop)
             k0 = k
             tic = _time.perf_counter()

@@ -24,6 +24,7 @@ import numpy as np
 import xarray as xr
 
 from ..formulation.system import AssembledSystem
+from ..integrate.base import reached
 from ..integrate.driver import RawSolution
 from .result import SimulationResult, _atomic_write, compute_series
 
@@ -151,13 +152,16 @@ class RunRecorder:
     def after_chunk(self, stepper, times: np.ndarray, samples) -> None:
         self._times.extend(float(x) for x in times)
         self._samples.extend(samples)
-        due = self._next_checkpoint is not None and stepper.t >= self._next_checkpoint - 1e-12
+        due = self._next_checkpoint is not None and reached(stepper.t, self._next_checkpoint)
         if due:
             self.checkpoint = stepper.state_dict()
             elapsed = _time.perf_counter() - self._wall_start + self._wall_before
             self.checkpoint["wall"] = np.array([elapsed])
-            while self._next_checkpoint <= stepper.t + 1e-12:
-                self._next_checkpoint += self.checkpoint_every
+            # multiples of the interval (no accumulated sum), strictly ahead of t
+            index = np.floor(self._next_checkpoint / self.checkpoint_every + 0.5)
+            while reached(stepper.t, self.checkpoint_every * index):
+                index += 1.0
+            self._next_checkpoint = self.checkpoint_every * index
         if due or _time.perf_counter() - self._last_flush >= self.flush_every:
             self.flush(stepper)
 

@@ -35,7 +35,8 @@ from ..model import (
 
 __all__ = ["MAX_ELEMENTS", "Scenario"]
 
-MAX_ELEMENTS = 5000
+# The shape integrals are dense matrices: memory grows as n^2 (1.4 GB at n = 1000).
+MAX_ELEMENTS = 1000
 
 Positive = Annotated[float, Field(gt=0.0)]
 NonNegative = Annotated[float, Field(ge=0.0)]
@@ -210,7 +211,7 @@ class InitialSection(Section):
 class MeshSection(Section):
     """[mesh]: number of equal elements."""
 
-    elements: int = Field(5, ge=1, le=MAX_ELEMENTS, description="element count, 1..5000")
+    elements: int = Field(5, ge=1, le=MAX_ELEMENTS, description="element count, 1..1000")
 
 
 class LoadsSection(Section):
@@ -244,6 +245,21 @@ class ReductionSection(Section):
     cutoff_frequency: Positive | None = Field(
         None, description="keep the modes below this frequency at the initial length, rad/s"
     )
+
+    @model_validator(mode="after")
+    def _choice(self) -> ReductionSection:
+        if self.cutoff_frequency is not None:
+            if self.method == "none":
+                raise ValueError(
+                    "reduction.cutoff_frequency is only used with method = 'craig-bampton'"
+                )
+            # mode counts at their defaults are accepted (the provenance TOML writes them)
+            if self.bending_modes != 1 or self.axial_modes != 0:
+                raise ValueError(
+                    "give either reduction.bending_modes / axial_modes or "
+                    "reduction.cutoff_frequency, not both"
+                )
+        return self
 
 
 class SolverSection(Section):
@@ -319,10 +335,13 @@ class Scenario(Section):
         for t in o.snapshots:
             if not (0.0 <= t <= s.t_end):
                 raise ValueError(f"output.snapshots: {t} s is outside [0, {s.t_end}] s")
+        if self.support.kind == "hub" and (self.initial.theta or self.initial.theta_rate):
+            raise ValueError(
+                "initial.theta and initial.theta_rate are not used with support.kind = 'hub' "
+                "(the hub prescribes theta: set support.angle.initial)"
+            )
         if self.tip_body is not None and self.loads.tip_mass > 0.0:
             raise ValueError("use either loads.tip_mass or [tip_body], not both")
-        if self.tip_body is not None and self.tip_body.offset == 0.0:
-            pass  # a body centred on the pin is fine: it only adds rotary inertia
         length0 = self.initial_length
         if lp.min_length >= length0:
             raise ValueError(
