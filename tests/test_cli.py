@@ -64,12 +64,27 @@ def test_scenarios_show_and_validate():
         (("run", "spaghetti", "--modes", "x"), "--modes takes B or B,A"),
         (("run", "spaghetti", "--modes", "11"), "reduction.bending_modes must be in 0..10"),
         (("run", "spaghetti", "--checkpoint-every", "0.1"), "needs an output file"),
-        (("compare", "spaghetti", "--modes", "0"), "positive integers"),
+        (("compare", "spaghetti", "--modes", "0"), "bending-mode counts >= 1"),
+        (("compare", "spaghetti", "--modes", "x"), "bending-mode counts >= 1"),
         (("resume", "nothing.nc"), "no such result file"),
+        (("resume", "afile"), "not a NetCDF result file"),
+        (("resume", "adir"), "is a directory"),
+        (("validate", "adir"), "is a directory, not a scenario file"),
+        (("run", "spaghetti-cms", "--plot", "afile"), "exists and is not a directory"),
+        (("run", "spaghetti-cms", "--output", "adir"), "is a directory; give a file name"),
+        (("run", "spaghetti-cms", "--output", "run.csv"), "writes NetCDF, not CSV"),
+        (("run", "brackets.toml"), "use either loads.tip_mass or [tip_body], not both"),
     ],
 )
 def test_bad_input_is_one_line_with_status_2(args, message, tmp_path, monkeypatch):
+    """Refused before any run (so no result is lost at the end), literal text kept."""
     monkeypatch.chdir(tmp_path)
+    (tmp_path / "afile").write_text("not a result")
+    (tmp_path / "adir").mkdir()
+    (tmp_path / "brackets.toml").write_text(
+        "[beam]\nlength = 1.0\ndensity = 1.0\nyoungs_modulus = 1.0\nradius = 0.1\n"
+        "[loads]\ntip_mass = 1.0\n[tip_body]\nmass = 1.0\ninertia = 0.1\noffset = 0.1\n"
+    )
     res = invoke(*args)
     assert res.exit_code == 2
     err = res.stderr.strip()

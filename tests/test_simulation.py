@@ -98,3 +98,31 @@ def test_option_combination_runs_to_the_end(case):
         # the prescribed angle to its own error, O(h^4 d4theta/dt4), ~1e-7 rad here
         limit = 1e-6 if SOLVERS[sol].get("adaptive") else 1e-12
         assert np.max(np.abs(res["hub_angle_error"].values)) < limit
+
+
+def test_fast_retraction_to_a_short_length_is_not_mistaken_for_divergence():
+    """Retracted at 0.5 m/s to 5 cm, the pendulum turns fast (the reverse-spaghetti
+    pumping, theta_rate ~ 1/L^2) but stays physical: tip w ~ 3e-4 m. The guard judges
+    speed and displacement at the current length, so the run stops where the user
+    asked (min_length), not as 'diverging' (it once did, at the same t for any step)."""
+    sc = parse_scenario(
+        tomli_w.dumps(
+            {
+                **load_scenario("reverse-spaghetti").model_dump(mode="json", exclude_none=True),
+                "length_profile": {
+                    "kind": "constant_rate",
+                    "rate": -0.5,
+                    "min_length": 0.05,
+                    "on_min_length": "stop",
+                },
+                "solver": {"t_end": 3.0, "step": 1e-3},
+                "output": {"interval": 0.01, "snapshots": []},
+            }
+        ),
+        "retract",
+    )
+    res = simulate(sc)
+    assert not res.complete
+    assert "min_length = 0.05 m" in res.message and "diverging" not in res.message
+    assert float(res["time"].values[-1]) == pytest.approx(1.9)
+    assert np.max(np.abs(res["tip_w"].values)) < 0.01

@@ -41,12 +41,41 @@ def _stderr():
     return Console(stderr=True)
 
 
+def _say(label: str, message: str) -> None:
+    """One labelled line on stderr; the message is literal text (no rich markup)."""
+    from rich.markup import escape
+
+    _stderr().print(f"{label} {escape(message)}", highlight=False, soft_wrap=True)
+
+
 def _fail(message: str, debug: bool = False) -> None:
     """Print a one-line error (or re-raise under --debug) and exit with status 2."""
     if debug:
         raise
-    _stderr().print(f"[bold red]error:[/] {message}", highlight=False, soft_wrap=True)
+    _say("[bold red]error:[/]", message)
     raise typer.Exit(EXIT_INPUT)
+
+
+def check_destinations(
+    output: Path | None = None, csv: Path | None = None, plot: Path | None = None
+) -> None:
+    """Refuse, before a run, destinations its results could not be written to.
+
+    Missing parent directories are created (as ``--plot`` creates its directory),
+    so that a long run never ends with nowhere to put its results.
+    """
+    for option, path in (("--output", output), ("--csv", csv)):
+        if path is None:
+            continue
+        if path.is_dir():
+            raise ValueError(f"{option}: '{path}' is a directory; give a file name")
+        path.parent.mkdir(parents=True, exist_ok=True)
+    if output is not None and output.suffix.lower() == ".csv":
+        raise ValueError(f"--output writes NetCDF, not CSV: use --csv {output} for CSV")
+    if plot is not None:
+        if plot.exists() and not plot.is_dir():
+            raise ValueError(f"--plot: '{plot}' exists and is not a directory")
+        plot.mkdir(parents=True, exist_ok=True)
 
 
 def parse_modes(text: str) -> tuple[int, int]:
@@ -92,15 +121,17 @@ def _with_progress(label: str, t_end: float, work):
 
 def _summary(result) -> None:
     import numpy as np
+    from rich.markup import escape
 
     ds = result.dataset
     con = _stderr()
     con.print(
-        f"[bold]{ds.attrs.get('scenario_name', '')}[/] ({ds.attrs['model']}, "
+        f"[bold]{escape(str(ds.attrs.get('scenario_name', '')))}[/] ({ds.attrs['model']}, "
         f"{ds.attrs['degrees_of_freedom']} coordinates): {ds.attrs['steps']} steps, "
         f"{ds.attrs['newton_iterations']} Newton iterations, "
         f"integration {ds.attrs['integration_wall_time_s']:.3f} s",
         highlight=False,
+        soft_wrap=True,
     )
     t = ds["time"].values
     marks = [s for s in np.arange(1.0, t[-1] + 1e-9, 1.0)] if t.size else []
@@ -137,6 +168,7 @@ def run(
         if flush_every <= 0.0:
             raise ValueError(f"--flush-every must be > 0 s, got {flush_every}")
         sc = _load(scenario, modes)
+        check_destinations(output, csv, plot)
         result = _with_progress(
             sc.name or "run",
             sc.solver.t_end,
@@ -165,9 +197,9 @@ def _finish(result, output: Path | None, csv: Path | None, plot: Path | None, na
         written.extend(write_figures(result, plot, name))
     con = _stderr()
     for path in written:
-        con.print(f"  wrote {path}", highlight=False)
+        con.print(f"  wrote {path}", highlight=False, markup=False)
     if not result.complete:
-        con.print(f"[bold yellow]incomplete:[/] {result.message}", highlight=False)
+        _say("[bold yellow]incomplete:[/]", result.message)
         raise typer.Exit(EXIT_INCOMPLETE)
 
 
@@ -185,6 +217,7 @@ def resume(
     from .simulation import resume as resume_run
 
     try:
+        check_destinations(None, csv, plot)
         t_end = parse_scenario(load_checkpoint(output).scenario_toml).solver.t_end
         result = _with_progress(
             output.name, t_end, lambda progress: resume_run(output, progress, flush_every)
@@ -230,7 +263,7 @@ def validate(scenario: ScenarioArg, debug: DebugOption = False) -> None:
         _fail(_located(exc, scenario), debug)
     sys_ = disc.system
     for note in notes:
-        _stderr().print(f"[yellow]warning:[/] {note}", highlight=False)
+        _say("[yellow]warning:[/]", note)
     typer.echo(
         f"{scenario}: valid ({sys_.label}, {sys_.n_coordinates} coordinates, "
         f"{sc.mesh.elements} elements, t_end = {t_end:g} s"
@@ -243,7 +276,10 @@ def validate(scenario: ScenarioArg, debug: DebugOption = False) -> None:
 def compare(
     scenario: ScenarioArg,
     modes: Annotated[
-        str, typer.Option("--modes", help="bending-mode counts of the reduced models, e.g. 1,2,4")
+        str,
+        typer.Option(
+            "--modes", help="one reduced model per bending-mode count, e.g. 1,2,4 (see --axial)"
+        ),
     ] = "1,2,4",
     axial: Annotated[int, typer.Option("--axial", help="axial modes added to each")] = 0,
     output_dir: Annotated[Path, typer.Option("--output-dir", help="where to write")] = Path("."),
@@ -258,19 +294,24 @@ def compare(
     from .scenario import ScenarioError
 
     try:
-        counts = [int(m) for m in modes.split(",") if m.strip()]
-        if not counts or min(counts) < 1:
-            raise ValueError(f"--modes takes positive integers separated by commas, got '{modes}'")
+        parts = [m.strip() for m in modes.split(",") if m.strip()]
+        if not parts or not all(p.isdigit() and int(p) >= 1 for p in parts):
+            raise ValueError(
+                f"--modes takes bending-mode counts >= 1 separated by commas, got '{modes}'"
+            )
+        counts = [int(p) for p in parts]
+        if output_dir.exists() and not output_dir.is_dir():
+            raise ValueError(f"--output-dir: '{output_dir}' exists and is not a directory")
         if axial < 0:
             raise ValueError(f"--axial must be >= 0, got {axial}")
         sc = _load(scenario, None)
         results = run_compare(sc, counts, axial, repeats=repeats)
-    except (ScenarioError, ValueError) as exc:
+    except (ScenarioError, ValueError, OSError) as exc:
         _fail(str(exc), debug)
     paths = write_comparison(results, output_dir, sc.name or "run")
     typer.echo(paths[1].read_text(encoding="utf-8"))
     for path in paths:
-        _stderr().print(f"  wrote {path}", highlight=False)
+        _stderr().print(f"  wrote {path}", highlight=False, markup=False)
 
 
 def main() -> None:

@@ -9,6 +9,7 @@ Each arrow is one function here; each stage lives in its own subpackage.
 from __future__ import annotations
 
 import contextlib
+import dataclasses
 import signal
 import threading
 import warnings
@@ -160,6 +161,7 @@ def preflight(scenario: Scenario, model: BeamModel) -> tuple[float, str | None, 
                 f"solver.step = {s.step:g} s does not resolve the first bending mode (period "
                 f"{bending:.4g} s at L = {shortest:.4g} m); it will be damped numerically"
             )
+    _check_run_size(scenario, model, t_run)
     if t_min is None:
         return t_end, None, warnings_
     lp = scenario.length_profile
@@ -173,6 +175,32 @@ def preflight(scenario: Scenario, model: BeamModel) -> tuple[float, str | None, 
         raise ScenarioError("length_profile: the initial length is below min_length")
     reason = f"stopped at t = {t_min:.6g} s where L reached min_length = {lp.min_length:g} m"
     return t_min, reason, warnings_
+
+
+# Bounds on what one run may ask for: the samples are held in memory, and a run
+# whose steps would take days is a typo in t_end or step, not a plan.
+MAX_OUTPUT_BYTES = 4e9
+MAX_FIXED_STEPS = 1e8
+
+
+def _check_run_size(scenario: Scenario, model: BeamModel, t_run: float) -> None:
+    """Refuse runs whose output would not fit in memory or whose step count is absurd."""
+    s, o = scenario.solver, scenario.output
+    if s.method == "generalized-alpha" and not s.adaptive and t_run / s.step > MAX_FIXED_STEPS:
+        raise ScenarioError(
+            f"solver.step = {s.step:g} s gives {t_run / s.step:.3g} steps up to "
+            f"t = {t_run:g} s, more than {MAX_FIXED_STEPS:.0e}; raise solver.step, "
+            "shorten solver.t_end or use solver.adaptive = true"
+        )
+    coordinates = 3 + 3 * model.elements + 1  # R, theta, nodes (+ a tip body), at most
+    row_bytes = 8.0 * (3 * coordinates + 3)  # q, qdot, qddot and the multipliers
+    samples = t_run / o.interval + len(o.snapshots) + 2
+    if samples * row_bytes > MAX_OUTPUT_BYTES:
+        raise ScenarioError(
+            f"output.interval = {o.interval:g} s gives {samples:.3g} samples up to "
+            f"t = {t_run:g} s, {samples * row_bytes / 1e9:.3g} GB of states, more than "
+            f"{MAX_OUTPUT_BYTES / 1e9:g} GB; raise output.interval or shorten solver.t_end"
+        )
 
 
 def output_times(scenario: Scenario, t_end: float) -> np.ndarray:
@@ -222,11 +250,13 @@ class DivergenceGuard:
 
     The energy scale of the problem is the initial total energy plus the work
     gravity can do over the longest beam, plus the kinetic energy that a hub could
-    give the beam at its peak rate. A speed that would carry more than ``factor``
-    times that energy, or an elastic displacement beyond ten beam lengths, cannot
-    be physical (nor within the linear theory) and stops the run with the time,
-    the step and the likely cause. The test is a few vector norms per chunk, so it
-    costs nothing next to the time loop.
+    give the beam at its peak rate. A speed that would give the beam's current mass
+    more than ``factor`` times that energy, or an elastic displacement larger than
+    the current beam length, cannot be physical (nor within the linear theory) and
+    stops the run with the time, the step and the likely cause. Speeds and lengths
+    are those at the current time: a beam retracted to a few centimetres turns fast
+    without diverging. The test is a few vector norms per chunk, so it costs nothing
+    next to the time loop.
     """
 
     def __init__(self, system: AssembledSystem, t_end: float, factor: float = 1e4):
@@ -238,43 +268,47 @@ class DivergenceGuard:
         e0 = energies(system, np.array([0.0]), q0[None, :], v0[None, :])
         total0 = abs(sum(float(v[0]) for v in e0.values()))
         times = np.linspace(0.0, t_end, 201)
-        self.longest = max(model.length.value(float(t)) for t in times)
-        mass = model.beam.mass_per_length * self.longest + model.tip_mass
+        longest = max(model.length.value(float(t)) for t in times)
+        mass = model.beam.mass_per_length * longest + model.tip_mass
         g = float(np.hypot(*model.gravity))
-        scale = total0 + mass * g * self.longest + 1.0
+        scale = total0 + mass * g * longest + 1.0
         if isinstance(model.support, HubSupport):
             rate = max(abs(model.support.angle.rate_at(float(t))) for t in times)
-            scale += 0.5 * mass * (rate * self.longest) ** 2
+            scale += 0.5 * mass * (rate * longest) ** 2
         self.factor = factor
-        # the speed at which the whole mass would carry factor * scale of kinetic energy
-        self.speed_limit = float(np.sqrt(2.0 * factor * scale / mass))
+        self.energy_limit = factor * scale
 
     def next_stop(self, t: float) -> float | None:
         return None
 
     def after_chunk(self, stepper: Stepper, times, samples) -> None:
+        model = self.system.model
         layout = self.system.layout
         nodal = self.system.integrals.nodal
+        length = model.length.value(float(stepper.t))
         e = nodal(stepper.q[layout.elastic])
         ed = nodal(stepper.v[layout.elastic])
         speed = max(
             float(np.max(np.abs(ed))) if ed.size else 0.0,
-            abs(float(stepper.v[2])) * self.longest,
+            abs(float(stepper.v[2])) * length,
             float(np.linalg.norm(stepper.v[0:2])),
         )
+        mass = model.beam.mass_per_length * length + model.tip_mass
+        # the speed at which the current mass would carry factor * scale of kinetic energy
+        speed_limit = float(np.sqrt(2.0 * self.energy_limit / mass))
         stretch = float(np.max(np.abs(e))) if e.size else 0.0
-        if np.isfinite(speed) and speed <= self.speed_limit and stretch <= 10.0 * self.longest:
+        if np.isfinite(speed) and speed <= speed_limit and stretch <= length:
             return
         h = getattr(stepper, "_last_h", None) or 0.0
         hint = (
             "a hub spinning this beam too fast (the linear FFRF beam has no geometric stiffening)"
-            if isinstance(self.system.model.support, HubSupport)
-            else "a step too large for the motion (reduce solver.step or use "
-            "solver.adaptive = true) or an unstable parameter set"
+            if isinstance(model.support, HubSupport)
+            else "a beam too soft for the linear FFRF theory, a step too large for the motion "
+            "(reduce solver.step or use solver.adaptive = true), or an unstable parameter set"
         )
         what = (
-            f"elastic displacement {stretch:.3g} m, more than ten beam lengths"
-            if stretch > 10.0 * self.longest
+            f"elastic displacement {stretch:.3g} m, more than the beam length ({length:.3g} m)"
+            if stretch > length
             else f"speed {speed:.3g} m/s, which would carry more than {self.factor:g} times "
             "the energy scale of the problem"
         )
@@ -459,6 +493,15 @@ def resume(
 
     ck = load_checkpoint(path)
     run = _prepare(parse_scenario(ck.scenario_toml, f"{path} (stored scenario)"))
+    counter = run.disc.system.counter
+    # building the stepper made the same evaluations as in the original run; the
+    # checkpoint's counters are absolute, so their excess is the earlier part's work
+    built = (counter.residuals, counter.jacobians)
     run.stepper.load_state_dict(ck.state)
+    previous = dataclasses.replace(
+        ck.raw,
+        residual_evaluations=counter.residuals - built[0],
+        jacobian_evaluations=counter.jacobians - built[1],
+    )
     every = ck.attrs.get("checkpoint_every_s")
-    return _run(run, progress, path, float(every) if every else None, flush_every, ck.raw)
+    return _run(run, progress, path, float(every) if every else None, flush_every, previous)

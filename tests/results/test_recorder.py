@@ -94,7 +94,13 @@ def test_kill_and_resume_equals_an_uninterrupted_run(tmp_path):
     uninterrupted = simulate(scenario_from(SLOW))
     final = open_nc(out)
     assert same_data(final, uninterrupted.dataset) == []
-    for key in ("steps", "newton_iterations", "rejected_steps"):
+    for key in (
+        "steps",
+        "newton_iterations",
+        "rejected_steps",
+        "residual_evaluations",
+        "jacobian_evaluations",
+    ):
         assert final.attrs[key] == uninterrupted.dataset.attrs[key]
 
 

@@ -68,10 +68,9 @@ def valid_scenarios(draw):
             "lengths": [1.0, draw(st.floats(0.5, 1.5)), 1.0],
         }
     if draw(st.booleans()):
-        data["support"] = {
-            "kind": "hub",
-            "angle": {"kind": "spin_up", "final_rate": draw(st.floats(-5.0, 5.0)), "duration": 0.5},
-        }
+        theta0 = data.pop("initial")["theta"]  # a hub prescribes theta(0) itself
+        angle = {"kind": "spin_up", "final_rate": draw(st.floats(-5.0, 5.0)), "duration": 0.5}
+        data["support"] = {"kind": "hub", "angle": {"initial": theta0, **angle}}
     tip = draw(st.sampled_from(["none", "mass", "body"]))
     if tip == "mass":
         data["loads"] = {"tip_mass": draw(st.floats(0.0, 5.0))}
@@ -151,6 +150,9 @@ def test_every_scenario_file_runs_or_is_refused_in_one_line(tmp_path_factory):
         max_examples=1000,
         deadline=None,
         database=None,
+        # the same 1000 cases on every run: CI time stays bounded and a failure
+        # reproduces (a random draw once produced t_end = 1.3e6 s, then allowed)
+        derandomize=True,
         suppress_health_check=[HealthCheck.too_slow, HealthCheck.data_too_large],
     )
     @given(case=cases)

@@ -187,7 +187,16 @@ def craig_bampton_basis(
     )
     matrix = np.concatenate(columns, axis=1)
     if matrix.shape[1] == 0:
-        raise ValueError("the reduction keeps no elastic coordinate: ask for at least one mode")
+        hint = ""
+        if cutoff is not None:
+            lowest = min(w_b.min(initial=np.inf), w_a.min(initial=np.inf))
+            hint = (
+                f" (reduction.cutoff_frequency = {cutoff[2]:g} rad/s is below the lowest "
+                f"mode, {lowest:.4g} rad/s at the initial length)"
+            )
+        raise ValueError(
+            "the reduction keeps no elastic coordinate: ask for at least one mode" + hint
+        )
     return CraigBamptonBasis(matrix, kinds, np.concatenate([lam_b, lam_a]))
 
 

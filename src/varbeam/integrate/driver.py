@@ -163,6 +163,9 @@ def integrate(
     span = max(t_end - stepper.t, 1e-9)
     chunk = span / 200.0 if chunk is None else chunk
     wall = 0.0
+    # a call that takes no step: it loads or compiles the compiled loop outside the
+    # timed region, so that wall_time is the time loop alone even on a first run
+    stepper.advance(stepper.t, t_end, out_t[:0])
     try:
         while not reached(stepper.t, t_end):
             t_stop = min(t_end, stepper.t + chunk)

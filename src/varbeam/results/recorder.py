@@ -244,12 +244,20 @@ def load_checkpoint(path: str | Path) -> Checkpoint:
         With a one-line message when there is nothing to resume.
     """
     path = Path(path)
+    if path.is_dir():
+        raise ValueError(f"{path}: is a directory, not a result file")
     candidates = [partial_path(path), path] if not path.name.endswith(".partial") else [path]
     source = next((p for p in candidates if p.is_file()), None)
     if source is None:
         raise FileNotFoundError(f"{path}: no such result file (nor {candidates[0].name})")
-    with xr.open_dataset(source, engine="h5netcdf") as ds:
-        ds = ds.load()
+    try:
+        with xr.open_dataset(source, engine="h5netcdf") as ds:
+            ds = ds.load()
+    except (OSError, ValueError) as exc:
+        reason = str(exc).splitlines()[0] if str(exc) else type(exc).__name__
+        raise ValueError(f"{source}: not a NetCDF result file ({reason})") from None
+    if "scenario" not in ds.attrs or "generalized_coordinates" not in ds:
+        raise ValueError(f"{source}: not a varbeam result file (no stored scenario or states)")
     if int(ds.attrs.get("complete", 0)) == 1:
         raise ValueError(f"{source}: the run is complete, there is nothing to resume")
     if "checkpoint_time" not in ds.attrs:

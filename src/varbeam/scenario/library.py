@@ -51,6 +51,8 @@ def load_scenario(name_or_path: str | Path) -> Scenario:
     """A built-in scenario by name, or a scenario file by path."""
     path = Path(name_or_path)
     if path.suffix == ".toml" or path.exists():
+        if path.is_dir():
+            raise ScenarioError(f"{path}: is a directory, not a scenario file")
         if not path.is_file():
             raise ScenarioError(f"{path}: no such scenario file")
         try:
