@@ -188,3 +188,38 @@ def test_checkpoint_at_a_time_the_fixed_step_grid_misses_by_round_off(tmp_path):
         signal.signal(signal.SIGALRM, previous)
     assert res.complete
     assert float(res["time"].values[-1]) == pytest.approx(12.5)
+
+
+def test_crash_before_the_first_checkpoint_says_so(tmp_path):
+    """A crash (here: an exception out of the progress callback) leaves the partial
+    file with the samples so far and no checkpoint; resume explains why it cannot."""
+    from varbeam.results.recorder import load_checkpoint
+
+    def crash(t):
+        if t > 0.2:
+            raise RuntimeError("simulated crash")
+
+    out = tmp_path / "run.nc"
+    with pytest.raises(RuntimeError, match="simulated crash"):
+        simulate(
+            scenario(solver={"t_end": 1.0}),
+            crash,
+            output=out,
+            checkpoint_every=0.5,
+            flush_every=1e-6,
+        )
+    assert partial_path(out).exists() and not out.exists()
+    with pytest.raises(ValueError, match="before its first checkpoint"):
+        load_checkpoint(out)
+
+
+def test_dataset_holds_the_states_with_or_without_an_output_file(tmp_path):
+    """simulate() in memory and the file written as it goes hold the same variables."""
+    sc = scenario("crane-payload", solver={"t_end": 0.3})
+    in_memory = simulate(sc).dataset
+    for name in ("generalized_velocities", "generalized_accelerations", "multipliers"):
+        assert name in in_memory
+    simulate(sc, output=tmp_path / "run.nc")
+    written = open_nc(tmp_path / "run.nc")
+    assert set(written.data_vars) == set(in_memory.data_vars)
+    assert same_data(written, in_memory) == []

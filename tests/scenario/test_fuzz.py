@@ -83,8 +83,8 @@ def valid_scenarios(draw):
             "axial_modes": draw(st.integers(0, 4)),
         }
     if draw(st.integers(0, 9)) == 0:
-        data["solver"].update(method="radau", t_end=0.01, rtol=1e-5, atol=1e-7)
-    if draw(st.integers(0, 4)) == 0:
+        data["solver"] = {"method": "radau", "t_end": 0.01, "rtol": 1e-5, "atol": 1e-7}
+    elif draw(st.integers(0, 4)) == 0:
         data["solver"]["adaptive"] = True
     return data
 

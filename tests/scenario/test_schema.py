@@ -105,6 +105,9 @@ lengths = [1.0, 1.2, 0.9]
             "not used with support.kind = 'hub'",
         ),
         (("[beam]", "[reduction]\ncutoff_frequency = 50.0\n[beam]"), "only used with method"),
+        (("[beam]", "[solver]\nrtol = 1e-3\n[beam]"), "solver.rtol is not used with fixed steps"),
+        (("[beam]", '[solver]\nmethod = "radau"\nstep = 0.5\n[beam]'), "not used with method"),
+        (("[beam]", "[output]\nsnapshots = [0.5, 0.5]\n[beam]"), "more than once"),
         (
             (
                 "[beam]",

@@ -39,21 +39,6 @@ def partial_path(path: str | Path) -> Path:
     return path.with_name(path.name + ".partial")
 
 
-def _raw_variables(raw: RawSolution) -> dict[str, xr.Variable]:
-    """The sampled states (velocities, accelerations, multipliers) for resuming."""
-    return {
-        "generalized_velocities": xr.Variable(
-            ("time", "coordinate"), raw.v, {"units": "m/s or rad/s"}
-        ),
-        "generalized_accelerations": xr.Variable(
-            ("time", "coordinate"), raw.a, {"units": "m/s^2 or rad/s^2"}
-        ),
-        "multipliers": xr.Variable(
-            ("time", "multiplier"), raw.lam, {"units": "N or N m", "long_name": "lambda"}
-        ),
-    }
-
-
 def _checkpoint_variables(state: dict[str, np.ndarray]) -> dict[str, xr.Variable]:
     return {
         f"{CHECKPOINT_PREFIX}{k}": xr.Variable((f"{CHECKPOINT_PREFIX}{k}_index",), np.asarray(v))
@@ -63,12 +48,11 @@ def _checkpoint_variables(state: dict[str, np.ndarray]) -> dict[str, xr.Variable
 
 def write_result(
     result: SimulationResult,
-    raw: RawSolution,
     path: str | Path,
     checkpoint: dict[str, np.ndarray] | None = None,
 ) -> Path:
-    """Write a result atomically with its raw states (and a checkpoint, if given)."""
-    ds = result.dataset.assign(_raw_variables(raw))
+    """Write a result (it holds the sampled states) atomically, with a checkpoint if given."""
+    ds = result.dataset
     if checkpoint is not None:
         ds = ds.assign(_checkpoint_variables(checkpoint))
         ds.attrs["checkpoint_time"] = float(checkpoint["t"][0])
@@ -214,7 +198,7 @@ class RunRecorder:
         """Rewrite the partial file (atomically) with everything recorded so far."""
         raw = self.raw(stepper)
         result = self.make_result(raw, self.series(raw))
-        write_result(result, raw, self.partial, self.checkpoint)
+        write_result(result, self.partial, self.checkpoint)
         self._last_flush = _time.perf_counter()
 
     def finish(self, result: SimulationResult, raw: RawSolution, stepper) -> Path:
@@ -223,7 +207,7 @@ class RunRecorder:
         if not result.complete:
             checkpoint = stepper.state_dict()
             checkpoint["wall"] = np.array([raw.wall_time])
-        path = write_result(result, raw, self.path, checkpoint)
+        path = write_result(result, self.path, checkpoint)
         if self.partial.exists():
             self.partial.unlink()
         return path
@@ -261,6 +245,13 @@ def load_checkpoint(path: str | Path) -> Checkpoint:
     if int(ds.attrs.get("complete", 0)) == 1:
         raise ValueError(f"{source}: the run is complete, there is nothing to resume")
     if "checkpoint_time" not in ds.attrs:
+        every = float(ds.attrs.get("checkpoint_every_s", 0.0))
+        reached_t = float(ds["time"].values[-1]) if ds.sizes.get("time", 0) else 0.0
+        if every > 0.0:
+            raise ValueError(
+                f"{source}: the run stopped at t = {reached_t:g} s, before its first "
+                f"checkpoint (every {every:g} s): nothing to resume, run it again"
+            )
         raise ValueError(
             f"{source}: no checkpoint in this file (run with --checkpoint-every to make them)"
         )

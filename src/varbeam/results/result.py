@@ -302,6 +302,17 @@ def build_result(
         q,
         {"units": "m or rad", "long_name": "q = [R_x, R_y, theta, elastic..., (phi)]"},
     )
+    data["generalized_velocities"] = xr.Variable(
+        ("time", "coordinate"), raw.v, {"units": "m/s or rad/s"}
+    )
+    data["generalized_accelerations"] = xr.Variable(
+        ("time", "coordinate"), raw.a, {"units": "m/s^2 or rad/s^2"}
+    )
+    data["multipliers"] = xr.Variable(
+        ("time", "multiplier"),
+        raw.lam,
+        {"units": "N or N m", "long_name": "lambda: reactions of the support constraints"},
+    )
 
     stats = raw.stats
     base_attrs = {

@@ -276,6 +276,20 @@ class SolverSection(Section):
     newton_tol: Positive = Field(1e-10, description="Newton increment tolerance")
     backend: Literal["compiled", "reference"] = "compiled"
 
+    @model_validator(mode="after")
+    def _used(self) -> SolverSection:
+        # keys at their default value are accepted (the provenance TOML writes them)
+        if self.method == "radau":
+            unused, why = ("step", "rho_inf", "adaptive", "newton_tol"), "with method = 'radau'"
+        elif not self.adaptive:
+            unused, why = ("rtol", "atol", "max_step"), "with fixed steps (adaptive = false)"
+        else:
+            unused, why = (), ""
+        for name in unused:
+            if getattr(self, name) != type(self).model_fields[name].default:
+                raise ValueError(f"solver.{name} is not used {why}")
+        return self
+
 
 class OutputSection(Section):
     """[output]: sampling of the results."""
@@ -335,6 +349,8 @@ class Scenario(Section):
         for t in o.snapshots:
             if not (0.0 <= t <= s.t_end):
                 raise ValueError(f"output.snapshots: {t} s is outside [0, {s.t_end}] s")
+        if len(set(o.snapshots)) != len(o.snapshots):
+            raise ValueError("output.snapshots: a time appears more than once")
         if self.support.kind == "hub" and (self.initial.theta or self.initial.theta_rate):
             raise ValueError(
                 "initial.theta and initial.theta_rate are not used with support.kind = 'hub' "
