@@ -161,31 +161,38 @@ def varbeam_search(theta0: float, reference: np.ndarray, quick: bool) -> list[Ad
         for b, a in (CMS_MODES if not quick else ((2, 0), (2, 1), (4, 1)))
     ]
     found: list[Admissible] = []
-    for label, modes, n in fixed:
-        settings = [
-            (f"steps={s}", lambda s=s, m=modes, n=n: pendulum(theta0, m, n, step=px.T_END / s))
-            for s in steps_fine_to_coarse
-        ]
+
+    def keep_cheapest(label: str, modes: tuple[int, int], kind: str, settings) -> None:
         best = walk(settings, reference)
-        log(f"peer: varbeam {theta_label(theta0)} {label} fixed: {best and best[0]}")
+        log(f"peer: varbeam {theta_label(theta0)} {label} {kind}: {best and best[0]}")
         if best is not None:
             family = "full" if modes == (0, 0) else "reduced"
-            found.append(Admissible(family, f"{label} ga-fixed", best[0], best[1], best[2]))
+            found.append(Admissible(family, f"{label} ga-{kind}", best[0], best[1], best[2]))
+
+    for label, modes, n in fixed:
+        keep_cheapest(
+            label,
+            modes,
+            "fixed",
+            [
+                (f"steps={s}", lambda s=s, m=modes, n=n: pendulum(theta0, m, n, step=px.T_END / s))
+                for s in steps_fine_to_coarse
+            ],
+        )
     adaptive = ADAPTIVE_MODELS if not quick else (((4, 1), CMS_BASE_ELEMENTS),)
     for modes, n in adaptive:
-        label = f"full n={n}" if modes == (0, 0) else f"cms-{modes[0]}-{modes[1]}"
-        settings = [
-            (
-                f"rtol={r:g}",
-                lambda r=r, m=modes, n=n: pendulum(theta0, m, n, adaptive=True, rtol=r, atol=r),
-            )
-            for r in RTOLS
-        ]
-        best = walk(settings, reference)
-        log(f"peer: varbeam {theta_label(theta0)} {label} adaptive: {best and best[0]}")
-        if best is not None:
-            family = "full" if modes == (0, 0) else "reduced"
-            found.append(Admissible(family, f"{label} ga-adaptive", best[0], best[1], best[2]))
+        keep_cheapest(
+            f"full n={n}" if modes == (0, 0) else f"cms-{modes[0]}-{modes[1]}",
+            modes,
+            "adaptive",
+            [
+                (
+                    f"rtol={r:g}",
+                    lambda r=r, m=modes, n=n: pendulum(theta0, m, n, adaptive=True, rtol=r, atol=r),
+                )
+                for r in RTOLS
+            ],
+        )
     return found
 
 

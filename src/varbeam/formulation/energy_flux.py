@@ -63,7 +63,7 @@ def power_balance(
     I = system.integrals
     p = system.parameters
     L, Ld, Ldd = system.length_state(t)
-    f = system.forces_uncounted(t, q, v, a)
+    f = system.forces(t, q, v, a, counted=False)
     ie = system.layout.elastic
     e, ed = q[ie], v[ie]
     th, thd, thdd = q[2], v[2], a[2]

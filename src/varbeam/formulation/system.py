@@ -107,27 +107,19 @@ class AssembledSystem:
         v: np.ndarray,
         a: np.ndarray,
         jacobian: bool | str = False,
+        *,
+        counted: bool = True,
     ) -> BeamForces:
         """F(t, q, qdot, qddot) and, if asked, its Jacobians (see :func:`beam_forces`).
 
-        Counted in :attr:`counter` (the integrator's work); post-processing uses
-        :meth:`forces_uncounted`, so the counts do not depend on when results are
-        written.
+        ``counted`` evaluations are the integrator's work, tallied in :attr:`counter`;
+        post-processing passes ``counted=False``, so the counts do not depend on when
+        results are written.
         """
-        self.counter.residuals += 1
-        if jacobian:
-            self.counter.jacobians += 1
-        return self.forces_uncounted(t, q, v, a, jacobian)
-
-    def forces_uncounted(
-        self,
-        t: float,
-        q: np.ndarray,
-        v: np.ndarray,
-        a: np.ndarray,
-        jacobian: bool | str = False,
-    ) -> BeamForces:
-        """:meth:`forces` without counting the evaluation."""
+        if counted:
+            self.counter.residuals += 1
+            if jacobian:
+                self.counter.jacobians += 1
         return beam_forces(
             self.operators, self.parameters, self.layout, self.length_state(t), q, v, a, jacobian
         )
