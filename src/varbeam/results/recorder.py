@@ -124,10 +124,19 @@ class RunRecorder:
         self._wall_before = 0.0 if previous is None else previous.wall_time
         self.checkpoint: dict[str, np.ndarray] | None = None
         self._next_checkpoint = (
-            None
-            if checkpoint_every is None
-            else checkpoint_every * (np.floor(t_start / checkpoint_every + 1e-9) + 1.0)
+            None if checkpoint_every is None else self._checkpoint_after(t_start)
         )
+
+    def _checkpoint_after(self, t: float) -> float:
+        """The first multiple of the interval that time ``t`` (s) has not reached.
+
+        Multiples, not an accumulated sum, and the steppers' own ``reached``
+        criterion: a checkpoint the stepper counts as reached is never waited for.
+        """
+        index = np.floor(t / self.checkpoint_every)
+        while reached(t, self.checkpoint_every * index):
+            index += 1.0
+        return float(self.checkpoint_every * index)
 
     # -- Observer ------------------------------------------------------------
     def next_stop(self, t: float) -> float | None:
@@ -141,11 +150,7 @@ class RunRecorder:
             self.checkpoint = stepper.state_dict()
             elapsed = _time.perf_counter() - self._wall_start + self._wall_before
             self.checkpoint["wall"] = np.array([elapsed])
-            # multiples of the interval (no accumulated sum), strictly ahead of t
-            index = np.floor(self._next_checkpoint / self.checkpoint_every + 0.5)
-            while reached(stepper.t, self.checkpoint_every * index):
-                index += 1.0
-            self._next_checkpoint = self.checkpoint_every * index
+            self._next_checkpoint = self._checkpoint_after(stepper.t)
         if due or _time.perf_counter() - self._last_flush >= self.flush_every:
             self.flush(stepper)
 
