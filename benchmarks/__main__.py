@@ -89,7 +89,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     print("versions: " + ", ".join(f"{k} {v}" for k, v in meta["versions"].items() if v))
 
     ctx = Context(quick=args.quick)
-    from varbeam.integrate.compiled_alpha import warm_up
+    from varbeam.integrate.generalized_alpha import warm_up
 
     start = time.perf_counter()
     warm_up()

@@ -2,7 +2,7 @@
 
 Timing rule (every case): the system is assembled once; one untimed warm-up run
 follows (Numba kernels are compiled or loaded before any case by
-:func:`varbeam.integrate.compiled_alpha.warm_up`, and reported by the ``compile``
+:func:`varbeam.integrate.generalized_alpha.warm_up`, and reported by the ``compile``
 case); then ``repeats`` timed runs, each with a freshly constructed stepper. The
 reported ``wall_s`` is the median of the timed runs of
 :attr:`varbeam.integrate.RawSolution.wall_time` (the time loop only: no model
@@ -311,7 +311,7 @@ class Context:
     targets : list of Target
         Targets evaluated so far.
     warm_up_s : float or None
-        In-process :func:`~varbeam.integrate.compiled_alpha.warm_up` time of this
+        In-process :func:`~varbeam.integrate.generalized_alpha.warm_up` time of this
         run (s), measured before the first case.
     """
 

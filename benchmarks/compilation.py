@@ -1,6 +1,6 @@
 """Case ``compile``: Numba compilation and cache loading, kept out of every other timing.
 
-:func:`varbeam.integrate.compiled_alpha.warm_up` is timed in fresh processes:
+:func:`varbeam.integrate.generalized_alpha.warm_up` is timed in fresh processes:
 
 * ``warm``: the on-disk cache that normal use fills (loading only);
 * ``cold``: ``NUMBA_CACHE_DIR`` pointing at an empty temporary directory, so every
@@ -29,7 +29,7 @@ CASE = "compile"
 _SCRIPT = """
 import json, time
 t0 = time.perf_counter()
-from varbeam.integrate.compiled_alpha import warm_up
+from varbeam.integrate.generalized_alpha import warm_up
 t1 = time.perf_counter()
 w = warm_up()
 print(json.dumps({"import_s": t1 - t0, "warm_up_s": w}))

@@ -39,7 +39,7 @@ cpu_target.typing_context.refresh()
 cpu_target.target_context.refresh()
 out["numba's own lazy imports at the first compiled call (registries)"] = clock() - t
 t = clock()
-from varbeam.integrate.compiled_alpha import warm_up
+from varbeam.integrate.generalized_alpha import warm_up
 warm_up()
 out["load varbeam's kernels from the Numba cache (warm_up)"] = clock() - t
 t = clock(); result = simulate(sc); out["simulate (time loop + results)"] = clock() - t

@@ -31,7 +31,7 @@ from .integrate import (
     StopIntegration,
     integrate,
 )
-from .model import BeamModel, HubSupport
+from .model import BeamModel
 from .results.recorder import RunRecorder, load_checkpoint
 from .results.result import SimulationResult, build_result
 from .scenario import Scenario, ScenarioError
@@ -119,7 +119,7 @@ def slowest_period(model: BeamModel, length: float) -> float:
     """
     omega = model.beam.cantilever_bending_frequency(length)
     g = float(np.hypot(*model.gravity))
-    if not isinstance(model.support, HubSupport) and g > 0.0:
+    if "frame.theta" not in model.support.prescribed() and g > 0.0:
         omega = min(omega, np.sqrt(1.5 * g / length))
     return 2.0 * np.pi / omega
 
@@ -222,9 +222,7 @@ def make_stepper(system: AssembledSystem, scenario: Scenario, t_end: float) -> S
     if s.method == "radau":
         from .integrate.radau_minimal import MinimalRadau, RadauOptions
 
-        options = RadauOptions(
-            rtol=s.rtol, atol=s.atol, max_step=s.max_step, compiled=s.backend == "compiled"
-        )
+        options = RadauOptions(rtol=s.rtol, atol=s.atol, max_step=s.max_step)
         return MinimalRadau(system, 0.0, q0, v0, t_end, options)
     options = GeneralizedAlphaOptions(
         step=s.step,
@@ -235,13 +233,6 @@ def make_stepper(system: AssembledSystem, scenario: Scenario, t_end: float) -> S
         max_step=s.max_step,
         newton_tol=s.newton_tol,
     )
-    if s.backend == "compiled":
-        from .integrate.compiled_alpha import CompiledGeneralizedAlpha
-
-        try:
-            return CompiledGeneralizedAlpha(system, 0.0, q0, v0, options)
-        except NotImplementedError as exc:
-            warnings.warn(f"{exc}; using the reference integrator", stacklevel=2)
     return GeneralizedAlpha(system, 0.0, q0, v0, options)
 
 
@@ -272,9 +263,14 @@ class DivergenceGuard:
         mass = model.beam.mass_per_length * longest + model.tip_mass
         g = float(np.hypot(*model.gravity))
         scale = total0 + mass * g * longest + 1.0
-        if isinstance(model.support, HubSupport):
-            rate = max(abs(model.support.angle.rate_at(float(t))) for t in times)
+        prescribed = model.support.prescribed()
+        if "frame.theta" in prescribed:
+            rate = max(abs(prescribed["frame.theta"].rate_at(float(t))) for t in times)
             scale += 0.5 * mass * (rate * longest) ** 2
+        # a moving support can give the beam its own speed
+        for name in ("frame.R_x", "frame.R_y"):
+            speed = max(abs(prescribed[name].rate_at(float(t))) for t in times)
+            scale += 0.5 * mass * speed**2
         self.factor = factor
         self.energy_limit = factor * scale
 
@@ -283,15 +279,15 @@ class DivergenceGuard:
 
     def after_chunk(self, stepper: Stepper, times, samples) -> None:
         model = self.system.model
-        layout = self.system.layout
+        coords = self.system.coordinates
         nodal = self.system.integrals.nodal
         length = model.length.value(float(stepper.t))
-        e = nodal(stepper.q[layout.elastic])
-        ed = nodal(stepper.v[layout.elastic])
+        e = nodal(stepper.q[coords["beam.e"]])
+        ed = nodal(stepper.v[coords["beam.e"]])
         speed = max(
             float(np.max(np.abs(ed))) if ed.size else 0.0,
-            abs(float(stepper.v[2])) * length,
-            float(np.linalg.norm(stepper.v[0:2])),
+            abs(float(stepper.v[coords.index("frame.theta")])) * length,
+            float(np.linalg.norm(stepper.v[coords["frame.R"]])),
         )
         mass = model.beam.mass_per_length * length + model.tip_mass
         # the speed at which the current mass would carry factor * scale of kinetic energy
@@ -299,10 +295,10 @@ class DivergenceGuard:
         stretch = float(np.max(np.abs(e))) if e.size else 0.0
         if np.isfinite(speed) and speed <= speed_limit and stretch <= length:
             return
-        h = getattr(stepper, "_last_h", None) or 0.0
+        h = getattr(stepper, "last_step", None) or 0.0
         hint = (
             "a hub spinning this beam too fast (the linear FFRF beam has no geometric stiffening)"
-            if isinstance(model.support, HubSupport)
+            if "frame.theta" in model.support.prescribed()
             else "a beam too soft for the linear FFRF theory, a step too large for the motion "
             "(reduce solver.step or use solver.adaptive = true), or an unstable parameter set"
         )
@@ -385,7 +381,7 @@ def _run(
     observers: list = [DivergenceGuard(system, t_end)]
     recorder = None
     if output is not None:
-        if checkpoint_every is not None and not hasattr(stepper, "state_dict"):
+        if checkpoint_every is not None and not isinstance(stepper, GeneralizedAlpha):
             raise ScenarioError("checkpoints need solver.method = 'generalized-alpha'")
         recorder = RunRecorder(
             output,
@@ -493,15 +489,15 @@ def resume(
 
     ck = load_checkpoint(path)
     run = _prepare(parse_scenario(ck.scenario_toml, f"{path} (stored scenario)"))
-    counter = run.disc.system.counter
     # building the stepper made the same evaluations as in the original run; the
     # checkpoint's counters are absolute, so their excess is the earlier part's work
-    built = (counter.residuals, counter.jacobians)
+    built = run.stepper.stats
     run.stepper.load_state_dict(ck.state)
+    restored = run.stepper.stats
     previous = dataclasses.replace(
         ck.raw,
-        residual_evaluations=counter.residuals - built[0],
-        jacobian_evaluations=counter.jacobians - built[1],
+        residual_evaluations=restored.residual_evaluations - built.residual_evaluations,
+        jacobian_evaluations=restored.jacobian_evaluations - built.jacobian_evaluations,
     )
     every = ck.attrs.get("checkpoint_every_s")
     return _run(run, progress, path, float(every) if every else None, flush_every, previous)

@@ -34,43 +34,53 @@ which keeps the discrete equations exactly equal to Lagrange's equations of the
 discrete kinetic energy with the momentum flux at the root (tested against an
 independent sympy derivation).
 
-A reduced model replaces the elastic columns by a basis Phi (e = Phi eta); since
-every term is bilinear in the augmented coordinates, the reduced integrals are
-Phi~^T X Phi~ with Phi~ = blockdiag(1, Phi) and the equations keep their form
-(:func:`project`).
+``tip_slope`` is N~'(1), the xi-derivative of the shape matrix at the tip (a torque
+at the tip does work on the tip slope).
+
+Storage follows the structure (:mod:`.operators`): every local element matrix is
+computed for all elements at once and scattered into band storage, so memory and
+build time grow linearly with n. A reduced model replaces the elastic columns by a
+basis Phi (e = Phi eta); since every term is bilinear in the augmented coordinates,
+the reduced integrals are Phi~^T X Phi~ with Phi~ = blockdiag(1, Phi) and the
+equations keep their form (:func:`project`); they are small and stored with a full
+band.
 """
 
 from __future__ import annotations
 
 from dataclasses import dataclass, fields, replace
-from typing import TYPE_CHECKING
 
 import numpy as np
 
-from .shape_functions import (
-    DOFS_PER_NODE,
-    element_augmented_dofs,
-    element_shape,
-    gauss_points,
-)
+from .operators import AugmentedOperator, BandMatrix
+from .shape_functions import DOFS_PER_NODE, element_shape, gauss_points
 
-__all__ = ["ShapeIntegrals", "project", "shape_integrals"]
+__all__ = ["J2", "ShapeIntegrals", "project", "shape_integrals"]
 
 J2 = np.array([[0.0, -1.0], [1.0, 0.0]])
 
-if TYPE_CHECKING:
-    pass
-
-# dense for small meshes and reduced models, scipy.sparse.csr_array for large meshes
-# (scipy.sparse is imported only when used: it costs 0.15 s at start-up)
-Matrix = "np.ndarray | sp.csr_array"
+#: Names of the augmented square integrals (AugmentedOperator).
+SQUARE = (
+    "mass",
+    "gyroscopic",
+    "transport",
+    "transport_rot",
+    "transport2",
+    "transport2_rot",
+    "flux",
+    "flux_rot",
+)
+#: Names of the 2 x (1 + n) boundary and mean rows.
+ROWS = ("mean", "mean2", "root_slope", "tip", "tip_slope")
+#: Names of the elastic-only stiffness integrals (BandMatrix).
+STIFFNESS = ("bending", "axial")
 
 
 @dataclass(frozen=True)
 class ShapeIntegrals:
-    """The constant matrices of one beam discretisation (full or reduced).
+    """The constant operators of one beam discretisation (full or reduced).
 
-    Attributes are described in the module docstring. Square matrices have size
+    Attributes are described in the module docstring. Square operators have size
     ``size = 1 + n_coordinates``; index 0 is the rigid column (the coordinate that
     carries L itself), indices 1.. are the elastic coordinates (nodal coordinates
     for the full model, Craig-Bampton coordinates for a reduced one).
@@ -78,20 +88,21 @@ class ShapeIntegrals:
     """
 
     elements: int
-    mass: Matrix
-    gyroscopic: Matrix
-    transport: Matrix
-    transport_rot: Matrix
-    transport2: Matrix
-    transport2_rot: Matrix
-    flux: Matrix
-    flux_rot: Matrix
+    mass: AugmentedOperator
+    gyroscopic: AugmentedOperator
+    transport: AugmentedOperator
+    transport_rot: AugmentedOperator
+    transport2: AugmentedOperator
+    transport2_rot: AugmentedOperator
+    flux: AugmentedOperator
+    flux_rot: AugmentedOperator
     mean: np.ndarray
     mean2: np.ndarray
     root_slope: np.ndarray
     tip: np.ndarray
-    bending: Matrix
-    axial: Matrix
+    tip_slope: np.ndarray
+    bending: BandMatrix
+    axial: BandMatrix
     basis: np.ndarray | None = None
 
     @property
@@ -113,6 +124,11 @@ class ShapeIntegrals:
     def is_reduced(self) -> bool:
         return self.basis is not None
 
+    @property
+    def half_bandwidth(self) -> int:
+        """Half bandwidth of the elastic blocks (common to all operators)."""
+        return self.bending.half_bandwidth
+
     def nodal(self, eta: np.ndarray) -> np.ndarray:
         """Nodal elastic coordinates (m) of elastic coordinates ``eta`` (any leading axes)."""
         if self.basis is None:
@@ -120,7 +136,7 @@ class ShapeIntegrals:
         return np.asarray(eta) @ self.basis.T
 
     def dense(self) -> ShapeIntegrals:
-        """The same integrals with every matrix stored dense."""
+        """The same integrals with every operator as a dense ndarray (small meshes, tests)."""
         changes = {
             f.name: getattr(self, f.name).toarray()
             for f in fields(self)
@@ -129,109 +145,120 @@ class ShapeIntegrals:
         return replace(self, **changes)
 
 
-def shape_integrals(n: int, sparse: bool | None = None) -> ShapeIntegrals:
+def _element_matrices(n: int) -> dict[str, np.ndarray]:
+    """Local 7 x 7 integrals of every element at once, shape (n, 7, 7) each."""
+    eta, weight = gauss_points(5)  # exact for the polynomials of degree <= 8 that occur
+    N, dN, ddN = element_shape(n, 1, eta)  # (p, 2, 7); only the rigid column depends on i
+    xi = (np.arange(n)[:, None] + eta[None, :]) / n  # (n, p)
+    Ne = np.broadcast_to(N, (n, *N.shape)).copy()
+    Ne[:, :, 0, 0] = xi
+    dNe = np.broadcast_to(dN, (n, *dN.shape))
+    w = np.broadcast_to(weight / n, xi.shape)  # d xi = d eta / n
+    one_minus = 1.0 - xi
+    JN = np.einsum("ab,epbc->epac", J2, Ne)
+    JdN = np.einsum("ab,pbc->pac", J2, dN)
+    JdNe = np.broadcast_to(JdN, dNe.shape)
+    return {
+        "mass": np.einsum("ep,epai,epaj->eij", w, Ne, Ne),
+        "gyroscopic": np.einsum("ep,epai,epaj->eij", w, Ne, JN),
+        "transport": np.einsum("ep,epai,epaj->eij", w * one_minus, Ne, dNe),
+        "transport_rot": np.einsum("ep,epai,epaj->eij", w * one_minus, Ne, JdNe),
+        "flux": np.einsum("ep,epai,epaj->eij", w * one_minus**2, dNe, dNe),
+        "flux_rot": np.einsum("ep,epai,epaj->eij", w * one_minus**2, dNe, JdNe),
+        "bending": np.einsum("ep,pi,pj->eij", w, ddN[:, 1, :], ddN[:, 1, :]),
+        "axial": np.einsum("ep,pi,pj->eij", w, dN[:, 0, :], dN[:, 0, :]),
+        "mean": np.einsum("ep,epac->eac", w, Ne),
+    }
+
+
+def _augmented_dofs(n: int) -> np.ndarray:
+    """Augmented global index of each local column of each element, shape (n, 7).
+
+    Index 0 is the rigid column; elastic coordinate k has augmented index 1 + k;
+    the clamped root node's columns (element 1's first node) are -1.
+    """
+    i = np.arange(1, n + 1)[:, None]
+    k = np.arange(DOFS_PER_NODE)[None, :]
+    node_a = np.where(i == 1, -1, 1 + DOFS_PER_NODE * (i - 2) + k)
+    node_b = 1 + DOFS_PER_NODE * (i - 1) + k
+    return np.concatenate([np.zeros((n, 1), dtype=int), node_a, node_b], axis=1)
+
+
+def _scatter(local: np.ndarray, dofs: np.ndarray, size: int, kb: int) -> AugmentedOperator:
+    """Sum the element matrices into an augmented operator (band storage)."""
+    rows = np.broadcast_to(dofs[:, :, None], local.shape).ravel()
+    cols = np.broadcast_to(dofs[:, None, :], local.shape).ravel()
+    vals = local.ravel()
+    keep = (rows >= 0) & (cols >= 0)
+    rows, cols, vals = rows[keep], cols[keep], vals[keep]
+    row0 = np.zeros(size)
+    col0 = np.zeros(size)
+    np.add.at(row0, cols[rows == 0], vals[rows == 0])
+    np.add.at(col0, rows[cols == 0], vals[cols == 0])
+    inner = (rows > 0) & (cols > 0)
+    band = np.zeros((size - 1, 2 * kb + 1))
+    np.add.at(band, (rows[inner] - 1, kb + cols[inner] - rows[inner]), vals[inner])
+    return AugmentedOperator(row0, col0, BandMatrix(band))
+
+
+def shape_integrals(n: int) -> ShapeIntegrals:
     """Compute the shape integrals of an n-element clamped-root beam.
 
     Parameters
     ----------
     n : int
         Number of equal elements, >= 1.
-    sparse : bool, optional
-        Store the square matrices as ``scipy.sparse.csr_array`` (default for n > 40)
-        or dense.
 
     Returns
     -------
     ShapeIntegrals
         Exact integrals (Gauss-Legendre with 5 points per element integrates the
-        polynomials of degree <= 8 that occur exactly).
+        polynomials of degree <= 8 that occur exactly), in band storage: O(n)
+        memory and time.
     """
     if n < 1:
         raise ValueError(f"mesh.elements must be >= 1, got {n}")
-    if sparse is None:
-        sparse = n > 40
     size = 1 + DOFS_PER_NODE * n
-    eta, weight = gauss_points(5)
-    names = (
-        "mass",
-        "gyroscopic",
-        "transport",
-        "transport_rot",
-        "flux",
-        "flux_rot",
-        "bending",
-        "axial",
-    )
-    triplets: dict[str, tuple[list, list, list]] = {k: ([], [], []) for k in names}
+    kb = 2 * DOFS_PER_NODE - 1  # two neighbouring nodes share an element
+    local = _element_matrices(n)
+    dofs = _augmented_dofs(n)
+    ops = {name: _scatter(local[name], dofs, size, kb) for name in SQUARE if name in local}
+    stiff = {}
+    for name in STIFFNESS:
+        op = _scatter(local[name], dofs, size, kb)
+        stiff[name] = op.block  # strain acts on the elastic coordinates only
     mean = np.zeros((2, size))
-    for i in range(1, n + 1):
-        N, dN, ddN = element_shape(n, i, eta)
-        xi = (i - 1 + eta) / n
-        w = weight / n  # d xi = d eta / n
-        one_minus = 1.0 - xi
-        JN = np.einsum("ab,pbc->pac", J2, N)
-        JdN = np.einsum("ab,pbc->pac", J2, dN)
-        local = {
-            "mass": np.einsum("p,pai,paj->ij", w, N, N),
-            "gyroscopic": np.einsum("p,pai,paj->ij", w, N, JN),
-            "transport": np.einsum("p,pai,paj->ij", w * one_minus, N, dN),
-            "transport_rot": np.einsum("p,pai,paj->ij", w * one_minus, N, JdN),
-            "flux": np.einsum("p,pai,paj->ij", w * one_minus**2, dN, dN),
-            "flux_rot": np.einsum("p,pai,paj->ij", w * one_minus**2, dN, JdN),
-            "bending": np.einsum("p,pi,pj->ij", w, ddN[:, 1, :], ddN[:, 1, :]),
-            "axial": np.einsum("p,pi,pj->ij", w, dN[:, 0, :], dN[:, 0, :]),
-        }
-        dofs = element_augmented_dofs(i)
-        keep = np.nonzero(dofs >= 0)[0]
-        gi, gj = np.meshgrid(dofs[keep], dofs[keep], indexing="ij")
-        for name, mat in local.items():
-            rows, cols, vals = triplets[name]
-            rows.append(gi.ravel())
-            cols.append(gj.ravel())
-            vals.append(mat[np.ix_(keep, keep)].ravel())
-        mean[:, dofs[keep]] += np.einsum("p,pac->ac", w, N)[:, keep]
+    cols = np.broadcast_to(dofs[:, None, :], local["mean"].shape)
+    rows = np.broadcast_to(np.arange(2)[None, :, None], local["mean"].shape)
+    keep = cols >= 0
+    np.add.at(mean, (rows[keep], cols[keep]), local["mean"][keep])
 
-    import scipy.sparse as sp
-
-    def build(name: str) -> Matrix:
-        rows, cols, vals = triplets[name]
-        m = sp.coo_array(
-            (np.concatenate(vals), (np.concatenate(rows), np.concatenate(cols))),
-            shape=(size, size),
-        ).tocsr()
-        m.sum_duplicates()
-        return m
-
-    mats = {name: build(name) for name in names}
-    # stiffness acts on elastic coordinates only; the rigid column has no strain
-    for name in ("bending", "axial"):
-        mats[name] = mats[name][1:, 1:].tocsr()
-
-    # boundary values: N~'(0+) from element 1 at eta = 0, N~(1) from element n at eta = 1
+    # boundary values: N~'(0+) from element 1 at eta = 0, N~(1), N~'(1) from element n
     root_slope = np.zeros((2, size))
     _, dN0, _ = element_shape(n, 1, np.array([0.0]))
-    d1 = element_augmented_dofs(1)
-    k1 = d1 >= 0
-    root_slope[:, d1[k1]] = dN0[0][:, k1]
+    k1 = dofs[0] >= 0
+    root_slope[:, dofs[0][k1]] = dN0[0][:, k1]
     tip = np.zeros((2, size))
-    N1, _, _ = element_shape(n, n, np.array([1.0]))
-    dn = element_augmented_dofs(n)
-    kn = dn >= 0
-    tip[:, dn[kn]] = N1[0][:, kn]
+    tip_slope = np.zeros((2, size))
+    N1, dN1, _ = element_shape(n, n, np.array([1.0]))
+    kn = dofs[-1] >= 0
+    tip[:, dofs[-1][kn]] = N1[0][:, kn]
+    tip_slope[:, dofs[-1][kn]] = dN1[0][:, kn]
 
-    mats["transport2"] = (2.0 * mats["transport"] - mats["flux"]).tocsr()
-    mats["transport2_rot"] = (2.0 * mats["transport_rot"] - mats["flux_rot"]).tocsr()
+    # second-derivative integrals in the distributional sense, by parts (module docstring)
+    ops["transport2"] = ops["transport"].scaled(2.0) + ops["flux"].scaled(-1.0)
+    ops["transport2_rot"] = ops["transport_rot"].scaled(2.0) + ops["flux_rot"].scaled(-1.0)
     mean2 = 2.0 * mean - root_slope
-
-    integrals = ShapeIntegrals(
+    return ShapeIntegrals(
         elements=n,
         mean=mean,
         mean2=mean2,
         root_slope=root_slope,
         tip=tip,
-        **mats,
+        tip_slope=tip_slope,
+        **ops,
+        **stiff,
     )
-    return integrals if sparse else integrals.dense()
 
 
 def project(integrals: ShapeIntegrals, basis: np.ndarray) -> ShapeIntegrals:
@@ -248,8 +275,8 @@ def project(integrals: ShapeIntegrals, basis: np.ndarray) -> ShapeIntegrals:
     Returns
     -------
     ShapeIntegrals
-        Dense integrals of size 1 + m, with ``basis`` recorded. Projecting onto
-        the identity basis reproduces the full model exactly.
+        Integrals of size 1 + m stored with a full band, with ``basis`` recorded.
+        Projecting onto the identity basis reproduces the full model exactly.
     """
     if integrals.basis is not None:
         raise ValueError("project() takes the full (nodal) integrals")
@@ -257,31 +284,17 @@ def project(integrals: ShapeIntegrals, basis: np.ndarray) -> ShapeIntegrals:
     if basis.ndim != 2 or basis.shape[0] != integrals.n_coordinates:
         raise ValueError(f"basis must have shape ({integrals.n_coordinates}, m), got {basis.shape}")
     m = basis.shape[1]
+    kb = max(m - 1, 0)
     aug = np.zeros((integrals.size, 1 + m))
     aug[0, 0] = 1.0
     aug[1:, 1:] = basis
-
-    def sq(x: Matrix) -> np.ndarray:
-        return np.asarray(aug.T @ (x @ aug))
-
-    def el(x: Matrix) -> np.ndarray:
-        return np.asarray(basis.T @ (x @ basis))
-
-    return ShapeIntegrals(
-        elements=integrals.elements,
-        mass=sq(integrals.mass),
-        gyroscopic=sq(integrals.gyroscopic),
-        transport=sq(integrals.transport),
-        transport_rot=sq(integrals.transport_rot),
-        transport2=sq(integrals.transport2),
-        transport2_rot=sq(integrals.transport2_rot),
-        flux=sq(integrals.flux),
-        flux_rot=sq(integrals.flux_rot),
-        mean=integrals.mean @ aug,
-        mean2=integrals.mean2 @ aug,
-        root_slope=integrals.root_slope @ aug,
-        tip=integrals.tip @ aug,
-        bending=el(integrals.bending),
-        axial=el(integrals.axial),
-        basis=basis,
-    )
+    square = {
+        name: AugmentedOperator.from_dense(getattr(integrals, name).project(aug), kb)
+        for name in SQUARE
+    }
+    rows = {name: getattr(integrals, name) @ aug for name in ROWS}
+    stiff = {
+        name: BandMatrix.from_dense(getattr(integrals, name).project(basis), kb)
+        for name in STIFFNESS
+    }
+    return ShapeIntegrals(elements=integrals.elements, basis=basis, **square, **rows, **stiff)

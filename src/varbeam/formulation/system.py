@@ -1,38 +1,431 @@
-"""Assembly: a :class:`~varbeam.model.BeamModel` turned into a constrained system.
+"""Assembly: a :class:`~varbeam.model.BeamModel` turned into a constrained system of components.
 
 The assembled system is the index-3 DAE
 
-    F(t, q, qdot, qddot) + C_q^T lambda = 0,     C(t, q) = 0,
+    F(t, q, qdot, qddot) + C_q^T lambda = 0,     C(t, q) = q[prescribed] - b(t) = 0,
 
-that the integrators of :mod:`varbeam.integrate` advance. The support adds
-*prescribed-coordinate* constraints C = q[idx] - b(t): the pin fixes R = 0
-(paper Eq. 31), the hub also fixes theta = theta_hub(t). The multipliers lambda
-are the support reactions: the pin force on the beam is -lambda[0:2] (N), the hub
-torque on the beam is -lambda[2] (N m).
+that the integrators of :mod:`varbeam.integrate` advance. F is the sum of the
+components' generalized forces (:mod:`.components`): the beam body, the payload
+(tip mass or tip body) and the applied tip load; the support prescribes some frame
+coordinates (:mod:`.components.support`).
 
-``AssembledSystem`` is the contract between formulation and integration; an
-integrator needs nothing else.
+:func:`assemble` lays out the named coordinate blocks, packs every component's
+constant operators once into a :class:`CompiledSystem` of plain arrays, and the
+system kernels (:func:`system_residual`, :func:`system_tangent`) call the
+components' kernels in turn. ``AssembledSystem`` is the contract between
+formulation and integration; an integrator needs nothing else.
 """
 
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from typing import NamedTuple
 
 import numpy as np
 
-from ..model import BeamModel, HubSupport, TipBody
-from .ffrf_body import BeamForces, BeamOperators, BodyParameters, CoordinateLayout, beam_forces
+from ..jit import ensure_fresh, kernel
+from ..model import BeamModel, TipBody, TipMass
+from .components import beam as beam_component
+from .components.base import N_BEAM_VECTORS, TD_L, TD_LD, TD_LDD, TD_SUPPORT, Workspace
+from .components.beam import BeamOperators, beam_residual, beam_tangent, pack_beam
+from .components.profiles import ProfileSet, encode_profiles, profile_eval
+from .components.support import SupportOperators, support_time_data
+from .components.tip_body import TipBodyOperators, tip_body_residual, tip_body_tangent
+from .components.tip_load import (
+    TipLoadOperators,
+    load_power,
+    tip_load_residual,
+    tip_load_tangent,
+)
+from .components.tip_mass import TipMassOperators, tip_mass_residual, tip_mass_tangent
+from .components.tip_point import pack_tip_point
+from .coordinates import CoordinateMap
+from .linalg import SOLVE_OK, bordered_solve, dense_lu, dense_lu_solve
 from .shape_integrals import ShapeIntegrals, shape_integrals
 
-__all__ = ["AssembledSystem", "assemble"]
+__all__ = [
+    "AssembledSystem",
+    "CompiledSystem",
+    "Forces",
+    "assemble",
+    "evaluate_time",
+    "solve_accelerations",
+    "solve_iteration",
+    "system_residual",
+    "system_tangent",
+]
+
+# status of evaluate_time
+TIME_OK, LENGTH_UNDEFINED, SUPPORT_UNDEFINED = 0, 1, 2
+
+#: Order of the named coordinates in a prescribed-coordinate support.
+_FRAME_NAMES = {
+    "frame.R_x": ("frame.R", 0),
+    "frame.R_y": ("frame.R", 1),
+    "frame.theta": ("frame.theta", 0),
+}
+
+
+class CompiledSystem(NamedTuple):
+    """Everything the kernels need about one assembled system, as plain arrays.
+
+    Attributes
+    ----------
+    n_coordinates, n_multipliers : int
+        Sizes of q and lambda.
+    n_elastic, half_bandwidth : int
+        Size and half bandwidth of the elastic block ``beam.e``.
+    banded : bool
+        Solve the iteration matrix in bordered banded form (full model) or densely.
+    e0 : int
+        q index of the first elastic coordinate.
+    border, border_position : ndarray of int
+        q indices of the border coordinates; position in ``border`` per q index (-1
+        for the elastic ones).
+    free : ndarray of int
+        q indices not prescribed by the support.
+    length : ProfileSet
+        L(t) (m), one profile.
+    support, beam, tip_mass, tip_body, tip_load
+        The components' operators (inactive ones carry ``active = False``).
+    """
+
+    n_coordinates: int
+    n_multipliers: int
+    n_elastic: int
+    half_bandwidth: int
+    banded: bool
+    e0: int
+    border: np.ndarray
+    border_position: np.ndarray
+    free: np.ndarray
+    length: ProfileSet
+    support: SupportOperators
+    beam: BeamOperators
+    tip_mass: TipMassOperators
+    tip_body: TipBodyOperators
+    tip_load: TipLoadOperators
+
+
+# --------------------------------------------------------------------------
+# system kernels
+# --------------------------------------------------------------------------
+@kernel
+def evaluate_time(cs: CompiledSystem, t: float, td: np.ndarray) -> int:
+    """Time data at t (s): L, L', L'' and the support's b, b', b'' into ``td``."""
+    L, Ld, Ldd, ok = profile_eval(cs.length, 0, t)
+    td[TD_L], td[TD_LD], td[TD_LDD] = L, Ld, Ldd
+    if not ok:
+        return LENGTH_UNDEFINED
+    if not support_time_data(cs.support, t, td):
+        return SUPPORT_UNDEFINED
+    return TIME_OK
+
+
+@kernel
+def system_residual(
+    cs: CompiledSystem,
+    t: float,
+    td: np.ndarray,
+    q: np.ndarray,
+    v: np.ndarray,
+    a: np.ndarray,
+    ws: Workspace,
+) -> None:
+    """F(t, q, v, a) (without constraint forces) into ``ws.res``: every component's share."""
+    ws.res[:] = 0.0
+    beam_residual(cs.beam, t, td, q, v, a, ws)
+    if cs.tip_mass.active:
+        tip_mass_residual(cs.tip_mass, t, td, q, v, a, ws)
+    if cs.tip_body.active:
+        tip_body_residual(cs.tip_body, t, td, q, v, a, ws)
+    if cs.tip_load.active:
+        tip_load_residual(cs.tip_load, t, td, q, v, a, ws)
+
+
+@kernel
+def system_tangent(
+    cs: CompiledSystem,
+    t: float,
+    td: np.ndarray,
+    q: np.ndarray,
+    v: np.ndarray,
+    a: np.ndarray,
+    cq: float,
+    cv: float,
+    ca: float,
+    ws: Workspace,
+) -> None:
+    """cq dF/dq + cv dF/dv + ca dF/da into the bordered Jacobian of ``ws``.
+
+    Must follow :func:`system_residual` with the same arguments.
+    """
+    ws.jee[:] = 0.0
+    ws.jeb[:] = 0.0
+    ws.jbe[:] = 0.0
+    ws.jbb[:] = 0.0
+    beam_tangent(cs.beam, t, td, q, v, a, cq, cv, ca, ws)
+    if cs.tip_mass.active:
+        tip_mass_tangent(cs.tip_mass, t, td, q, v, a, cq, cv, ca, ws)
+    if cs.tip_body.active:
+        tip_body_tangent(cs.tip_body, t, td, q, v, a, cq, cv, ca, ws)
+    if cs.tip_load.active:
+        tip_load_tangent(cs.tip_load, t, td, q, v, a, cq, cv, ca, ws)
+
+
+@kernel
+def solve_iteration(cs: CompiledSystem, ws: Workspace) -> int:
+    """Solve [[J, C_q^T], [C_q, 0]] x = ``ws.rhs`` with J the Jacobian held in ``ws``.
+
+    The right-hand side and the solution ``ws.sol`` are in q order, then the
+    constraint rows. Returns a status of :mod:`.linalg`.
+    """
+    ne = cs.n_elastic
+    nq = cs.n_coordinates
+    nc = cs.n_multipliers
+    e0 = cs.e0
+    border = cs.border
+    presc = cs.support.index
+    nb = border.size
+    kb = cs.half_bandwidth
+    rhs, sol = ws.rhs, ws.sol
+    if cs.banded:
+        # unknowns ordered [elastic, border coordinates, multipliers]
+        xs = ws.xs
+        lu, jee = ws.lu, ws.jee
+        for i in range(ne):
+            for kk in range(lu.shape[1]):
+                lu[i, kk] = jee[i, kk]
+        ecc = ws.ecc
+        ecc[:, :] = 0.0
+        for r in range(nb):
+            for col in range(nb):
+                ecc[r, col] = ws.jbb[r, col]
+            for l in range(nc):
+                if presc[l] == border[r]:
+                    ecc[r, nb + l] = 1.0
+                    ecc[nb + l, r] = 1.0
+        for i in range(ne):
+            xs[i] = rhs[e0 + i]
+        for r in range(nb):
+            xs[ne + r] = rhs[border[r]]
+        for l in range(nc):
+            xs[ne + nb + l] = rhs[nq + l]
+        status = bordered_solve(ws.lu, kb, ws.jeb, ws.jbe, ecc, xs, sol, ws.z, ws.schur, ws.piv)
+        if status != SOLVE_OK:
+            return status
+        # sol holds the bordered-order solution: reorder through xs
+        for i in range(ne + nb + nc):
+            xs[i] = sol[i]
+        for i in range(ne):
+            sol[e0 + i] = xs[i]
+        for r in range(nb):
+            sol[border[r]] = xs[ne + r]
+        for l in range(nc):
+            sol[nq + l] = xs[ne + nb + l]
+        return SOLVE_OK
+    d = ws.dense
+    d[:, :] = 0.0
+    nw = 2 * kb + 1
+    for i in range(ne):
+        for kk in range(max(0, kb - i), min(nw, kb + ne - i)):
+            d[e0 + i, e0 + i + kk - kb] = ws.jee[i, kk]
+        for col in range(nb):
+            d[e0 + i, border[col]] = ws.jeb[i, col]
+    for r in range(nb):
+        for j in range(ne):
+            d[border[r], e0 + j] = ws.jbe[r, j]
+        for col in range(nb):
+            d[border[r], border[col]] = ws.jbb[r, col]
+    for l in range(nc):
+        d[presc[l], nq + l] = 1.0
+        d[nq + l, presc[l]] = 1.0
+    if dense_lu(d, ws.piv) != SOLVE_OK:
+        return 1
+    for i in range(nq + nc):
+        sol[i] = rhs[i]
+    dense_lu_solve(d, ws.piv, sol)
+    return SOLVE_OK
+
+
+@kernel
+def solve_accelerations(
+    cs: CompiledSystem,
+    ws: Workspace,
+    t: float,
+    td: np.ndarray,
+    q: np.ndarray,
+    v: np.ndarray,
+    zero: np.ndarray,
+) -> int:
+    """Accelerations and multipliers at (t, q, v), into ``ws.sol``.
+
+    Solves [[M, C_q^T], [C_q, 0]] [a; lambda] = [-F(q, v, 0); b''(t)]: F is affine in
+    the accelerations with coefficient M = dF/da, so one residual at a = 0
+    (``zero``, a zero vector passed in because kernels do not allocate) and the mass
+    Jacobian give the index-1 solve. ``td`` must hold the time data at t.
+    """
+    nq = cs.n_coordinates
+    nc = cs.n_multipliers
+    system_residual(cs, t, td, q, v, zero, ws)
+    system_tangent(cs, t, td, q, v, zero, 0.0, 0.0, 1.0, ws)
+    for i in range(nq):
+        ws.rhs[i] = -ws.res[i]
+    for l in range(nc):
+        ws.rhs[nq + l] = td[TD_SUPPORT + 2 * nc + l]
+    return solve_iteration(cs, ws)
+
+
+# --------------------------------------------------------------------------
+# packing (Python)
+# --------------------------------------------------------------------------
+def coordinate_map(model: BeamModel, n_elastic: int) -> CoordinateMap:
+    """The named coordinate blocks of a model (see :mod:`.coordinates`)."""
+    blocks = [("frame.R", 2), ("frame.theta", 1), ("beam.e", n_elastic)]
+    if isinstance(model.tip, TipBody):
+        blocks.append(("tip.phi", 1))
+    return CoordinateMap(tuple(blocks))
+
+
+def prescribed_coordinates(model: BeamModel, coords: CoordinateMap) -> tuple[np.ndarray, list]:
+    """q indices and profiles of the coordinates the support prescribes."""
+    index, profiles = [], []
+    for name, profile in model.support.prescribed().items():
+        block, offset = _FRAME_NAMES[name]
+        index.append(coords.index(block) + offset)
+        profiles.append(profile)
+    return np.array(index, dtype=np.int64), profiles
+
+
+def _pack(model: BeamModel, integrals: ShapeIntegrals, coords: CoordinateMap) -> CompiledSystem:
+    """The system's constant data for the kernels (raises NotImplementedError for a
+    profile the kernels cannot evaluate)."""
+    ne = integrals.n_coordinates
+    nq = coords.size
+    e0 = coords.index("beam.e")
+    elastic = set(range(e0, e0 + ne))
+    border = np.array([i for i in range(nq) if i not in elastic], dtype=np.int64)
+    border_position = -np.ones(nq, dtype=np.int64)
+    border_position[border] = np.arange(border.size)
+    prescribed, profiles = prescribed_coordinates(model, coords)
+    free = np.setdiff1d(np.arange(nq), prescribed).astype(np.int64)
+    ir, ith = coords.index("frame.R"), coords.index("frame.theta")
+    br, bth = int(border_position[ir]), int(border_position[ith])
+    banded = not integrals.is_reduced
+    kb = integrals.half_bandwidth if banded else max(ne - 1, 0)
+    beam = model.beam
+    gravity = np.array(model.gravity, dtype=float)
+    constants = [
+        beam.mass_per_length,
+        beam.bending_stiffness,
+        beam.axial_stiffness,
+        gravity[0],
+        gravity[1],
+        beam.damping.mass_coefficient,
+        beam.damping.stiffness_coefficient,
+    ]
+    beam_ops = pack_beam(integrals, np.array(constants), e0, ir, ith, br, bth, kb)
+    point = pack_tip_point(np.asarray(integrals.tip), gravity, e0, ir, ith, br, bth)
+    tip = model.tip
+    tip_mass = TipMassOperators(isinstance(tip, TipMass), float(model.tip_mass), point)
+    is_body = isinstance(tip, TipBody)
+    iphi = coords.index("tip.phi") if is_body else 0
+    tip_body = TipBodyOperators(
+        is_body,
+        float(tip.mass) if is_body else 0.0,
+        float(tip.inertia) if is_body else 0.0,
+        float(tip.offset) if is_body else 0.0,
+        int(iphi),
+        int(border_position[iphi]) if is_body else 0,
+        point,
+    )
+    load = model.tip_load
+    slope = np.ascontiguousarray(np.asarray(integrals.tip_slope, dtype=float)[1])
+    tip_load = TipLoadOperators(
+        load is not None,
+        load is not None and load.frame == "body",
+        encode_profiles(load.profiles() if load is not None else ()),
+        slope,
+        np.nonzero(slope[1:] != 0.0)[0].astype(np.int64),
+        point,
+    )
+    return CompiledSystem(
+        n_coordinates=int(nq),
+        n_multipliers=int(prescribed.size),
+        n_elastic=int(ne),
+        half_bandwidth=int(kb),
+        banded=bool(banded),
+        e0=int(e0),
+        border=border,
+        border_position=border_position,
+        free=free,
+        length=encode_profiles([model.length]),
+        support=SupportOperators(prescribed, encode_profiles(profiles)),
+        beam=beam_ops,
+        tip_mass=tip_mass,
+        tip_body=tip_body,
+        tip_load=tip_load,
+    )
+
+
+def workspace(cs: CompiledSystem) -> Workspace:
+    """Allocate the scratch arrays of the kernels for ``cs``."""
+    ne = cs.n_elastic
+    m = ne + 1
+    w = 2 * cs.half_bandwidth + 1
+    nb = cs.border.size
+    nq, nc = cs.n_coordinates, cs.n_multipliers
+    nbt = nb + nc
+    nd = 0 if cs.banded else nq + nc
+    return Workspace(
+        td=np.zeros(TD_SUPPORT + 3 * nc),
+        res=np.zeros(nq),
+        jee=np.zeros((ne, w)),
+        jeb=np.zeros((ne, nb)),
+        jbe=np.zeros((nb, ne)),
+        jbb=np.zeros((nb, nb)),
+        beam_vec=np.zeros((N_BEAM_VECTORS, m)),
+        beam_scal=np.zeros(4),
+        tip_d=np.zeros((2, max(cs.tip_mass.point.index.size, 1))),
+        tip_b=np.zeros((2, nb)),
+        tip_scal=np.zeros(8),
+        lu=np.zeros((ne, w)),
+        z=np.zeros((ne, nb + 1)),
+        ecc=np.zeros((nbt, nbt)),
+        schur=np.zeros((nbt, nbt)),
+        piv=np.zeros(nq + nc, dtype=np.int64),
+        dense=np.zeros((nd, nd)),
+        rhs=np.zeros(nq + nc),
+        xs=np.zeros(nq + nc),
+        sol=np.zeros(nq + nc),
+    )
+
+
+def dense_jacobian(cs: CompiledSystem, ws: Workspace) -> np.ndarray:
+    """The bordered Jacobian held in ``ws`` as a dense (nq, nq) array."""
+    nq, ne, kb, e0 = cs.n_coordinates, cs.n_elastic, cs.half_bandwidth, cs.e0
+    out = np.zeros((nq, nq))
+    border = cs.border
+    elastic = np.arange(e0, e0 + ne)
+    for i in range(ne):
+        lo, hi = max(0, kb - i), min(2 * kb + 1, kb + ne - i)
+        out[e0 + i, e0 + i - kb + lo : e0 + i - kb + hi] = ws.jee[i, lo:hi]
+    out[np.ix_(elastic, border)] = ws.jeb
+    out[np.ix_(border, elastic)] = ws.jbe
+    out[np.ix_(border, border)] = ws.jbb
+    return out
 
 
 @dataclass
-class EvaluationCounter:
-    """How often the system was evaluated (the integrators' cost statistics)."""
+class Forces:
+    """F(t, q, qdot, qddot) and, if asked, its Jacobians dF/dq, dF/dv, dF/da (dense)."""
 
-    residuals: int = 0
-    jacobians: int = 0
+    residual: np.ndarray
+    dq: np.ndarray | None = None
+    dv: np.ndarray | None = None
+    da: np.ndarray | None = None
+    tip_force: np.ndarray | None = None  # a payload's force on the beam tip, body frame (N)
+    beam_g0: float = 0.0  # G[0] of the beam (m/s^2), for the power balance
 
 
 @dataclass
@@ -45,59 +438,77 @@ class AssembledSystem:
         The model it was assembled from.
     integrals : ShapeIntegrals
         Constant shape integrals (nodal, or projected on a reduction basis).
-    parameters : BodyParameters
-        Physical constants used by the equations.
-    layout : CoordinateLayout
-        Positions of R, theta, elastic coordinates and phi in q.
-    prescribed : ndarray of int
-        Indices of coordinates fixed by the support (the constraint rows).
+    coordinates : CoordinateMap
+        The named blocks of q.
     label : str
         ``full`` or ``cms-B-A``.
+    compiled : CompiledSystem
+        The kernels' data.
     """
 
     model: BeamModel
     integrals: ShapeIntegrals
-    parameters: BodyParameters
-    layout: CoordinateLayout
-    prescribed: np.ndarray
+    coordinates: CoordinateMap
     label: str = "full"
-    counter: EvaluationCounter = field(default_factory=EvaluationCounter)
-    operators: BeamOperators = field(init=False, repr=False)
+    compiled: CompiledSystem = field(init=False, repr=False)
+    _ws: Workspace = field(init=False, repr=False)
 
     def __post_init__(self) -> None:
-        self.operators = BeamOperators.from_integrals(self.integrals)
-        self._selector = np.zeros((self.n_multipliers, self.n_coordinates))
-        self._selector[np.arange(self.n_multipliers), self.prescribed] = 1.0
+        ensure_fresh()
+        self.compiled = _pack(self.model, self.integrals, self.coordinates)
+        self._ws = workspace(self.compiled)
 
     # -- sizes -------------------------------------------------------------
     @property
     def n_coordinates(self) -> int:
-        return self.layout.size
+        return self.coordinates.size
 
     @property
     def n_multipliers(self) -> int:
-        return int(self.prescribed.size)
+        return self.compiled.n_multipliers
+
+    @property
+    def n_elastic(self) -> int:
+        return self.integrals.n_coordinates
+
+    @property
+    def prescribed(self) -> np.ndarray:
+        """Indices of the coordinates fixed by the support (the constraint rows)."""
+        return self.compiled.support.index
 
     @property
     def free(self) -> np.ndarray:
         """Indices of the coordinates not fixed by the support (minimal coordinates)."""
-        mask = np.ones(self.n_coordinates, dtype=bool)
-        mask[self.prescribed] = False
-        return np.nonzero(mask)[0]
+        return self.compiled.free
+
+    def workspace(self) -> Workspace:
+        """New scratch arrays for the kernels of this system."""
+        return workspace(self.compiled)
 
     # -- time-dependent data ---------------------------------------------
+    def time_data(self, t: float, ws: Workspace | None = None) -> np.ndarray:
+        """L, L', L'' and the support's b, b', b'' at t (s); raises outside a table."""
+        ws = ws or self._ws
+        status = evaluate_time(self.compiled, float(t), ws.td)
+        if status == LENGTH_UNDEFINED:
+            self.model.length.evaluate(t)  # raises the profile's own error
+        elif status == SUPPORT_UNDEFINED:
+            for profile in self.model.support.prescribed().values():
+                profile.evaluate(t)
+        if status != TIME_OK:
+            raise ValueError(f"a profile is not defined at t = {t} s")
+        return ws.td
+
     def length_state(self, t: float) -> tuple[float, float, float]:
         """(L (m), dL/dt (m/s), d2L/dt2 (m/s^2)) at time t (s)."""
         return self.model.length.evaluate(t)
 
     def prescribed_motion(self, t: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """Values, rates and accelerations of the prescribed coordinates at t."""
-        k = self.n_multipliers
-        b, bd, bdd = np.zeros(k), np.zeros(k), np.zeros(k)
-        support = self.model.support
-        if isinstance(support, HubSupport):
-            b[2], bd[2], bdd[2] = support.angle.evaluate(t)
-        return b, bd, bdd
+        nc = self.n_multipliers
+        td = self.time_data(t)
+        s = TD_SUPPORT
+        return td[s : s + nc].copy(), td[s + nc : s + 2 * nc].copy(), td[s + 2 * nc :].copy()
 
     # -- the DAE -------------------------------------------------------------
     def forces(
@@ -107,44 +518,114 @@ class AssembledSystem:
         v: np.ndarray,
         a: np.ndarray,
         jacobian: bool | str = False,
-        *,
-        counted: bool = True,
-    ) -> BeamForces:
-        """F(t, q, qdot, qddot) and, if asked, its Jacobians (see :func:`beam_forces`).
+    ) -> Forces:
+        """F(t, q, qdot, qddot) and, if asked, its dense Jacobians, from the kernels.
 
-        ``counted`` evaluations are the integrator's work, tallied in :attr:`counter`;
-        post-processing passes ``counted=False``, so the counts do not depend on when
-        results are written.
+        ``jacobian``: True for dF/dq, dF/dv, dF/da; ``"mass"`` for dF/da only.
         """
-        if counted:
-            self.counter.residuals += 1
-            if jacobian:
-                self.counter.jacobians += 1
-        return beam_forces(
-            self.operators, self.parameters, self.layout, self.length_state(t), q, v, a, jacobian
+        cs, ws = self.compiled, self._ws
+        td = self.time_data(t, ws)
+        q, v, a = (np.ascontiguousarray(x, dtype=float) for x in (q, v, a))
+        system_residual(cs, float(t), td, q, v, a, ws)
+        out = Forces(
+            ws.res.copy(),
+            tip_force=ws.tip_scal[:2].copy(),
+            beam_g0=float(ws.beam_vec[beam_component.G_ROW, 0]),
         )
+        if not jacobian:
+            return out
+        weights = {"dq": (1.0, 0.0, 0.0), "dv": (0.0, 1.0, 0.0), "da": (0.0, 0.0, 1.0)}
+        for name, (cq, cv, ca) in weights.items():
+            if jacobian == "mass" and name != "da":
+                continue
+            system_tangent(cs, float(t), td, q, v, a, cq, cv, ca, ws)
+            setattr(out, name, dense_jacobian(cs, ws))
+        return out
 
     def constraint(self, t: float, q: np.ndarray) -> np.ndarray:
         """C(t, q) = q[prescribed] - b(t)."""
-        return q[self.prescribed] - self.prescribed_motion(t)[0]
+        return np.asarray(q)[self.prescribed] - self.prescribed_motion(t)[0]
 
     def constraint_jacobian(self, t: float, q: np.ndarray) -> np.ndarray:
         """C_q (constant selector matrix, shape (n_multipliers, n_coordinates))."""
-        return self._selector
+        out = np.zeros((self.n_multipliers, self.n_coordinates))
+        out[np.arange(self.n_multipliers), self.prescribed] = 1.0
+        return out
+
+    # -- power balance -----------------------------------------------------
+    def power_balance(
+        self, t: float, q: np.ndarray, v: np.ndarray, a: np.ndarray, lam: np.ndarray
+    ) -> dict[str, float]:
+        """Terms of dE/dt (W) at one consistent state: dE/dt = feed + support + load - damping.
+
+        E is the energy of the beam and its payload (kinetic, strain, gravity). ``feed``
+        enters through the root with the material (:func:`.components.beam.feed_power`,
+        plus the tip attachments' share), ``support`` is the power of the support
+        reactions (a driven hub, a moving trolley), ``load`` that of the applied tip
+        load, ``damping`` the Rayleigh dissipation.
+        """
+        coords = self.coordinates
+        model = self.model
+        f = self.forces(t, q, v, a)
+        length = self.length_state(t)
+        L, Ld = length[0], length[1]
+        ith = coords.index("frame.theta")
+        ie, ir = coords["beam.e"], coords["frame.R"]
+        cs = self.compiled
+        feed = beam_component.feed_power(
+            self.integrals,
+            cs.beam.constants,
+            length,
+            (q[ith], v[ith], a[ith]),
+            (q[ir], v[ir], a[ir]),
+            (q[ie], v[ie], a[ie]),
+            f.beam_g0,
+        )
+        if cs.tip_mass.active or cs.tip_body.active:
+            feed += Ld * float(f.tip_force[0])
+        load = 0.0
+        if model.tip_load is not None:
+            fx, fy, torque = (p.value(t) for p in model.tip_load.profiles())
+            c, s = np.cos(q[ith]), np.sin(q[ith])
+            if model.tip_load.frame == "body":
+                force_body = np.array([fx, fy])
+            else:
+                force_body = np.array([c * fx + s * fy, -s * fx + c * fy])
+            load, share = load_power(
+                np.asarray(self.integrals.tip),
+                cs.tip_load.slope,
+                force_body,
+                torque,
+                (L, Ld),
+                (q[ith], v[ith]),
+                v[ir],
+                q[ie],
+                v[ie],
+            )
+            feed += share
+        damping = beam_component.damping_power(self.integrals, cs.beam.constants, L, v[ie])
+        support = float(-lam @ np.asarray(v)[self.prescribed])
+        total = feed + support + load - damping
+        return {
+            "feed": feed,
+            "support": support,
+            "load": load,
+            "damping": damping,
+            "total": total,
+        }
 
     # -- initial state ---------------------------------------------------
     def initial_state(self) -> tuple[np.ndarray, np.ndarray]:
-        """q(0), qdot(0): straight undeformed beam at the initial angle, at rest."""
+        """q(0), qdot(0): straight undeformed beam at the initial angle and rate."""
         q = np.zeros(self.n_coordinates)
         v = np.zeros(self.n_coordinates)
         model = self.model
-        if isinstance(model.support, HubSupport):
-            q[2], v[2], _ = model.support.angle.evaluate(0.0)
-        else:
-            q[2], v[2] = model.initial.theta, model.initial.theta_rate
+        ith = self.coordinates.index("frame.theta")
+        q[ith], v[ith] = model.initial.theta, model.initial.theta_rate
         if isinstance(model.tip, TipBody):
-            q[self.layout.phi] = model.tip.angle
-            v[self.layout.phi] = model.tip.angular_velocity
+            iphi = self.coordinates.index("tip.phi")
+            q[iphi] = model.tip.angle
+            v[iphi] = model.tip.angular_velocity
         b, bd, _ = self.prescribed_motion(0.0)
         q[self.prescribed], v[self.prescribed] = b, bd
         return q, v
@@ -152,40 +633,15 @@ class AssembledSystem:
     def consistent_acceleration(
         self, t: float, q: np.ndarray, v: np.ndarray
     ) -> tuple[np.ndarray, np.ndarray]:
-        """Accelerations and multipliers that satisfy the equations at (t, q, v).
-
-        Solves [[M, C_q^T], [C_q, 0]] [qddot; lambda] = [-F(t, q, v, 0); b''(t)]
-        (F is affine in qddot with coefficient M).
-        """
-        nq, nc = self.n_coordinates, self.n_multipliers
-        f = self.forces(t, q, v, np.zeros(nq), jacobian="mass")
-        Cq = self.constraint_jacobian(t, q)
-        mat = np.zeros((nq + nc, nq + nc))
-        mat[:nq, :nq] = f.da
-        mat[:nq, nq:] = Cq.T
-        mat[nq:, :nq] = Cq
-        rhs = np.concatenate([-f.residual, self.prescribed_motion(t)[2]])
-        sol = np.linalg.solve(mat, rhs)
-        return sol[:nq], sol[nq:]
-
-
-def body_parameters(model: BeamModel) -> BodyParameters:
-    """Physical constants of a model as the formulation uses them."""
-    beam = model.beam
-    tip = model.tip
-    is_body = isinstance(tip, TipBody)
-    return BodyParameters(
-        mass_per_length=beam.mass_per_length,
-        bending_stiffness=beam.bending_stiffness,
-        axial_stiffness=beam.axial_stiffness,
-        gravity=tuple(float(g) for g in model.gravity),
-        damping_mass=beam.damping.mass_coefficient,
-        damping_stiffness=beam.damping.stiffness_coefficient,
-        tip_mass=model.tip_mass,
-        tip_inertia=tip.inertia if is_body else 0.0,
-        tip_offset=tip.offset if is_body else 0.0,
-        tip_body=is_body,
-    )
+        """Accelerations and multipliers that satisfy the equations at (t, q, v)."""
+        cs, ws = self.compiled, self._ws
+        td = self.time_data(t, ws)
+        nq = cs.n_coordinates
+        q, v = (np.ascontiguousarray(x, dtype=float) for x in (q, v))
+        status = solve_accelerations(cs, ws, float(t), td, q, v, np.zeros(nq))
+        if status != SOLVE_OK:
+            raise np.linalg.LinAlgError(f"singular mass matrix at t = {t:.6g} s")
+        return ws.sol[:nq].copy(), ws.sol[nq:].copy()
 
 
 def assemble(
@@ -205,20 +661,14 @@ def assemble(
         integrals of ``model.elements`` elements.
     label : str
         Name of the discretisation (``full``, ``cms-B-A``).
+
+    Raises
+    ------
+    NotImplementedError
+        If a profile of the model cannot run in the kernels (a UserFunction).
     """
     if integrals is None:
-        integrals = shape_integrals(model.elements, sparse=False)
+        integrals = shape_integrals(model.elements)
     elif integrals.elements != model.elements:
         raise ValueError("the shape integrals were built for another mesh")
-    if not isinstance(integrals.mass, np.ndarray):
-        integrals = integrals.dense()
-    layout = CoordinateLayout(integrals.n_coordinates, isinstance(model.tip, TipBody))
-    prescribed = np.array([0, 1, 2] if isinstance(model.support, HubSupport) else [0, 1])
-    return AssembledSystem(
-        model=model,
-        integrals=integrals,
-        parameters=body_parameters(model),
-        layout=layout,
-        prescribed=prescribed,
-        label=label,
-    )
+    return AssembledSystem(model, integrals, coordinate_map(model, integrals.n_coordinates), label)

@@ -4,17 +4,19 @@ A :class:`Stepper` advances the state of an
 :class:`~varbeam.formulation.system.AssembledSystem` one accepted step at a time:
 
 * after construction, ``t, q, v, a, lam`` hold a consistent initial state
-  (coordinates, velocities, accelerations, multipliers);
-* :meth:`Stepper.step` takes one accepted step that ends at or before
-  ``t_limit``; internal rejections (error test, Newton failure) are retried with a
-  smaller step and counted; when no step can be taken it raises
-  :class:`StepFailure` and leaves the last accepted state untouched;
+  (coordinates, velocities, accelerations, multipliers) and ``status`` is
+  ``"running"``;
+* :meth:`Stepper.step` (not to be overridden) takes one accepted step that ends at
+  or before ``t_limit`` through the method's ``_step_impl``; internal rejections
+  (error test, Newton failure) are retried with a smaller step and counted; when no
+  step can be taken it sets ``status = "failed"``, raises :class:`StepFailure` and
+  leaves the last accepted state untouched;
 * :meth:`Stepper.interpolate` evaluates the state anywhere within the last step;
 * :meth:`Stepper.advance` takes steps until a time is passed and returns the
-  samples at requested times on the way (compiled steppers override it to run
-  many steps per call);
-* :attr:`Stepper.stats` counts steps, rejections and Newton iterations, and the
-  system's own counter records residual and Jacobian evaluations.
+  samples at requested times on the way (a compiled method overrides it to run many
+  steps per call, with the same result);
+* :attr:`Stepper.stats` counts steps, rejections, Newton iterations and the
+  residual and Jacobian evaluations: the counters belong to the stepper.
 
 The design follows SciPy's ``integrate._ivp.OdeSolver``: one abstract stepper,
 one method per module, and a driver (:mod:`.driver`) that owns output and
@@ -61,6 +63,8 @@ class IntegratorStats:
     newton_iterations: int = 0
     newton_failures: int = 0
     factorizations: int = 0
+    residual_evaluations: int = 0
+    jacobian_evaluations: int = 0
     smallest_step: float = float("inf")
     largest_step: float = 0.0
 
@@ -73,45 +77,60 @@ class IntegratorStats:
         return asdict(self)
 
 
+Sample = tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]
+
+
 class Stepper(ABC):
     """One-step integrator of an index-3 constrained mechanical system.
+
+    Subclasses set up a consistent initial state in ``__init__`` and implement
+    ``t, q, v, a, lam`` (the current state), ``stats``, :meth:`_step_impl` and
+    :meth:`interpolate`.
 
     Parameters
     ----------
     system : AssembledSystem
         The equations to integrate.
-    t0 : float
-        Initial time (s).
-    q0, v0 : ndarray
-        Initial coordinates and velocities (consistent with the constraints).
     """
 
     name: str = "abstract"
 
-    def __init__(self, system: AssembledSystem, t0: float, q0: np.ndarray, v0: np.ndarray):
+    def __init__(self, system: AssembledSystem):
         self.system = system
-        self.t = float(t0)
-        self.q = np.array(q0, dtype=float)
-        self.v = np.array(v0, dtype=float)
-        self.a, self.lam = self._consistent_acceleration()
-        self.t_previous = self.t
-        self.stats = IntegratorStats()
+        self.status = "running"
 
-    def _consistent_acceleration(self) -> tuple[np.ndarray, np.ndarray]:
-        """Initial accelerations and multipliers (a compiled stepper solves this itself)."""
-        return self.system.consistent_acceleration(self.t, self.q, self.v)
+    # the current state (s, m or rad and their rates, multipliers)
+    t: float
+    q: np.ndarray
+    v: np.ndarray
+    a: np.ndarray
+    lam: np.ndarray
+    t_previous: float
+
+    @property
+    @abstractmethod
+    def stats(self) -> IntegratorStats:
+        """Steps, rejections, iterations and evaluations so far."""
 
     @abstractmethod
-    def step(self, t_limit: float) -> None:
-        """Take one accepted step ending at or before ``t_limit`` (s)."""
+    def _step_impl(self, t_limit: float) -> None:
+        """Take one accepted step ending at or before ``t_limit``; raise StepFailure if none."""
 
     @abstractmethod
-    def interpolate(self, t: float) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    def interpolate(self, t: float) -> Sample:
         """(q, qdot, qddot, lambda) at ``t`` in [t_previous, t]."""
 
-    def advance(
-        self, t_stop: float, t_end: float, sample_times: np.ndarray
-    ) -> list[tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]]:
+    def step(self, t_limit: float) -> None:
+        """Take one accepted step ending at or before ``t_limit`` (s)."""
+        if self.status != "running":
+            raise StepFailure(f"the stepper has {self.status} at t = {self.t:.6g} s")
+        try:
+            self._step_impl(t_limit)
+        except StepFailure:
+            self.status = "failed"
+            raise
+
+    def advance(self, t_stop: float, t_end: float, sample_times: np.ndarray) -> list[Sample]:
         """Take steps until ``self.t >= t_stop`` without passing ``t_end``.
 
         Parameters
@@ -131,7 +150,7 @@ class Stepper(ABC):
             samples passed before the failure are attached to the raised
             :class:`StepFailure` as ``exc.samples``.
         """
-        samples: list[tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]] = []
+        samples: list[Sample] = []
         k = 0
         while not reached(self.t, t_stop):
             try:
@@ -143,10 +162,18 @@ class Stepper(ABC):
                 samples.append(self.interpolate(float(sample_times[k])))
                 k += 1
             if not (np.all(np.isfinite(self.q)) and np.all(np.isfinite(self.v))):
+                self.status = "failed"
                 exc = StepFailure(f"the state became non-finite at t = {self.t:.6g} s")
                 exc.samples = samples  # type: ignore[attr-defined]
                 raise exc
         return samples
+
+    def state_dict(self) -> dict[str, np.ndarray]:
+        """The complete integrator state (for checkpoints); not every method has one."""
+        raise NotImplementedError(f"{self.name} keeps no checkpointable state")
+
+    def load_state_dict(self, state: dict[str, np.ndarray]) -> None:
+        raise NotImplementedError(f"{self.name} keeps no checkpointable state")
 
     @property
     def settings(self) -> dict[str, float | str | bool]:

@@ -144,7 +144,7 @@ def integrate(
         user interrupted it.
     """
     system = stepper.system
-    counter0 = (system.counter.residuals, system.counter.jacobians)
+    stats0 = stepper.stats
     out_t = np.asarray(output_times, dtype=float)
     samples: list[tuple[np.ndarray, ...]] = []
     k = 0
@@ -216,7 +216,7 @@ def integrate(
         stats=stepper.stats,
         wall_time=wall,
         settings=stepper.settings,
-        residual_evaluations=system.counter.residuals - counter0[0],
-        jacobian_evaluations=system.counter.jacobians - counter0[1],
+        residual_evaluations=stepper.stats.residual_evaluations - stats0.residual_evaluations,
+        jacobian_evaluations=stepper.stats.jacobian_evaluations - stats0.jacobian_evaluations,
     )
     return raw if previous is None else previous.extended(raw)

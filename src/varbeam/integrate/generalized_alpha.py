@@ -1,4 +1,4 @@
-"""Generalized-alpha for index-3 constrained systems (Arnold and Bruls 2007).
+"""Generalized-alpha for index-3 constrained systems (Arnold and Bruls 2007), compiled.
 
 With the pseudo-acceleration ``abar`` the scheme reads
 
@@ -14,32 +14,71 @@ spectral radius at infinity rho_inf in [0, 1]:
     gamma = 1/2 + alpha_f - alpha_m, beta = (gamma + 1/2)^2 / 4.
 
 Newton iterates on q_{n+1} with qdot and qddot following (dqdot = gamma' dq,
-dqddot = beta' dq); the iteration matrix is built from the analytic Jacobians of
-F and scaled as in Bottasso, Bauchau and Cardona (2007): the dynamic rows are
-divided by beta' and the multipliers solved for in the same units, which keeps its
-condition number independent of h.
+dqddot = beta' dq); the iteration matrix is built from the components' analytic
+tangents and scaled as in Bottasso, Bauchau and Cardona (2007): the dynamic rows
+are divided by beta' and the multipliers solved for in the same units, which keeps
+its condition number independent of h.
 
 Adaptive steps use the local error estimate of the Newmark update,
 err = (beta - 1/6) h^2 (qddot_{n+1} - qddot_n), which is O(h^3) per step; on a step
 size change the pseudo-acceleration is shifted by (alpha_m - alpha_f)(h_new - h) times
 the estimated jerk, so that abar keeps approximating qddot(t + (alpha_m - alpha_f) h).
+
+The whole state of the method is one :class:`AlphaState` (a checkpoint is that
+structure); the steps, the Newton iterations, the halvings after Newton failures,
+the step control and the sampling at requested times run in one compiled call,
+and the Python class only drives it.
 """
 
 from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from typing import NamedTuple
 
 import numpy as np
 
-from ..formulation.system import AssembledSystem
-from .base import StepFailure, Stepper
+from ..formulation.components.base import TD_SUPPORT, Workspace
+from ..formulation.linalg import SOLVE_OK, SOLVE_SINGULAR
+from ..formulation.system import (
+    LENGTH_UNDEFINED,
+    TIME_OK,
+    AssembledSystem,
+    CompiledSystem,
+    evaluate_time,
+    solve_accelerations,
+    solve_iteration,
+    system_residual,
+    system_tangent,
+)
+from ..jit import kernel
+from .base import IntegratorStats, Sample, StepFailure, Stepper
 
-__all__ = ["GeneralizedAlpha", "GeneralizedAlphaOptions", "generalized_alpha_parameters"]
+__all__ = [
+    "AlphaState",
+    "GeneralizedAlpha",
+    "GeneralizedAlphaOptions",
+    "generalized_alpha_parameters",
+    "warm_up",
+]
 
 #: Newton accepts increments that stall (shrink by less than half) below this
 #: multiple of newton_tol: they sit at the round-off floor of the linear solve.
 ROUND_OFF_FLOOR = 100.0
+
+# status codes of the compiled loop
+_OK, _BUFFER_FULL, _NEWTON_FAILED, _NOTHING_LEFT, _NONFINITE = 0, 1, 2, 3, 4
+_LENGTH_UNDEFINED, _SUPPORT_UNDEFINED = 5, 6
+# AlphaState.clock slots
+_T, _H, _LAST_H, _T_PREVIOUS, _SMALLEST, _LARGEST = range(6)
+# AlphaState.counts slots
+_HAS_LAST_H, _STEPS, _REJECTED, _NEWTON_IT, _NEWTON_FAIL, _FACTOR, _RESIDUALS, _JACOBIANS = range(8)
+# fopts slots
+_AM, _AF, _GAMMA, _BETA, _RTOL, _ATOL, _MIN_STEP, _MAX_STEP, _NEWTON_TOL = range(9)
+# iopts slots
+_ADAPTIVE, _MAX_NEWTON, _MAX_HALVINGS = range(3)
+# info slots (why the loop stopped)
+_INFO_T, _INFO_H, _INFO_HALVINGS = range(3)
 
 
 def generalized_alpha_parameters(rho_inf: float) -> tuple[float, float, float, float]:
@@ -91,10 +130,380 @@ class GeneralizedAlphaOptions:
     max_halvings: int = 12
 
 
+class AlphaState(NamedTuple):
+    """The complete state of the method (a checkpoint is this structure).
+
+    Attributes
+    ----------
+    clock : ndarray, shape (6,)
+        t (s), the next step h (s), the last step (s), the start of the last step
+        (s), the smallest and the largest step taken (s).
+    counts : ndarray of int, shape (8,)
+        has-a-last-step flag, steps, rejected steps, Newton iterations, Newton
+        failures, factorizations, residual and Jacobian evaluations.
+    q, v, a, lam, abar, jerk : ndarray
+        Coordinates, velocities, accelerations, multipliers, pseudo-accelerations
+        and the jerk estimate of the last step.
+    q_prev, v_prev, a_prev, lam_prev : ndarray
+        The state at the start of the last step (for interpolation).
+    """
+
+    clock: np.ndarray
+    counts: np.ndarray
+    q: np.ndarray
+    v: np.ndarray
+    a: np.ndarray
+    lam: np.ndarray
+    abar: np.ndarray
+    jerk: np.ndarray
+    q_prev: np.ndarray
+    v_prev: np.ndarray
+    a_prev: np.ndarray
+    lam_prev: np.ndarray
+
+
+# --------------------------------------------------------------------------
+# compiled building blocks (inlined into _advance)
+# --------------------------------------------------------------------------
+@kernel(inline=True)
+def _py_min(x: float, y: float) -> float:
+    # Python's min(x, y): x unless y < x (matters only for NaN)
+    return y if y < x else x
+
+
+@kernel(inline=True)
+def _py_max(x: float, y: float) -> float:
+    return y if y > x else x
+
+
+@kernel(inline=True)
+def _shifted_abar(fo: np.ndarray, st: AlphaState, h: float, out: np.ndarray) -> None:
+    """abar_n re-centred for a step h (it approximates qddot(t_n + (alpha_m - alpha_f) h))."""
+    abar, jerk = st.abar, st.jerk
+    last_h = st.clock[_LAST_H]
+    if st.counts[_HAS_LAST_H] == 0 or h == last_h:
+        for i in range(abar.size):
+            out[i] = abar[i]
+        return
+    shift = (fo[_AM] - fo[_AF]) * (h - last_h)
+    for i in range(abar.size):
+        out[i] = abar[i] + shift * jerk[i]
+
+
+@kernel(inline=True)
+def _attempt(
+    cs: CompiledSystem,
+    ws: Workspace,
+    fo: np.ndarray,
+    io: np.ndarray,
+    st: AlphaState,
+    h: float,
+    scratch: np.ndarray,
+) -> tuple[bool, int, int]:
+    """One step attempt of size h from the current state (scratch[0] holds the shifted abar).
+
+    The new state is left in scratch rows 1..5 (q, v, a, abar, lambda).
+
+    Returns
+    -------
+    converged : bool
+    iterations : int
+    status : int
+        _OK, or _LENGTH_UNDEFINED / _SUPPORT_UNDEFINED when a tabulated profile is
+        evaluated outside its table.
+    """
+    am, af, gam, bet = fo[_AM], fo[_AF], fo[_GAMMA], fo[_BETA]
+    nq = cs.n_coordinates
+    nc = cs.n_multipliers
+    presc = cs.support.index
+    q, v, a, lam = st.q, st.v, st.a, st.lam
+    abar_s, q1, v1, a1, abar1 = scratch[0], scratch[1], scratch[2], scratch[3], scratch[4]
+    lam1 = scratch[5, :nc]
+    counts = st.counts
+    t1 = st.clock[_T] + h
+    for i in range(nq):
+        a1[i] = a[i]  # predictor: qddot_{n+1} = qddot_n
+    for i in range(nq):
+        abar1[i] = ((1.0 - af) * a1[i] + af * a[i] - am * abar_s[i]) / (1.0 - am)
+    hh = h * h
+    for i in range(nq):
+        q1[i] = q[i] + h * v[i] + hh * ((0.5 - bet) * abar_s[i] + bet * abar1[i])
+        v1[i] = v[i] + h * ((1.0 - gam) * abar_s[i] + gam * abar1[i])
+    for l in range(nc):
+        lam1[l] = lam[l]
+    beta_p = (1.0 - am) / (bet * h * h * (1.0 - af))
+    gamma_p = gam / (bet * h)
+    td = ws.td
+    time_status = evaluate_time(cs, t1, td)
+    if time_status != TIME_OK:
+        undefined = _LENGTH_UNDEFINED if time_status == LENGTH_UNDEFINED else _SUPPORT_UNDEFINED
+        return False, 0, undefined
+    tol = fo[_NEWTON_TOL]
+    max_newton = io[_MAX_NEWTON]
+    cq = 1.0 / beta_p
+    cv = gamma_p / beta_p
+    res, rhs, sol = ws.res, ws.rhs, ws.sol
+    previous_norm = math.inf
+    for iteration in range(1, max_newton + 1):
+        system_residual(cs, t1, td, q1, v1, a1, ws)
+        system_tangent(cs, t1, td, q1, v1, a1, cq, cv, 1.0, ws)
+        counts[_RESIDUALS] += 1
+        counts[_JACOBIANS] += 1
+        for i in range(nq):
+            rhs[i] = res[i]
+        for l in range(nc):
+            rhs[presc[l]] += lam1[l]  # C_q^T lambda
+        for i in range(nq):
+            rhs[i] = -(rhs[i] / beta_p)
+        for l in range(nc):
+            rhs[nq + l] = -(q1[presc[l]] - td[TD_SUPPORT + l])
+        status = solve_iteration(cs, ws)
+        if status == SOLVE_SINGULAR:
+            return False, iteration, _OK
+        counts[_FACTOR] += 1
+        finite = True
+        for i in range(nq + nc):
+            if not math.isfinite(sol[i]):
+                finite = False
+        if status != SOLVE_OK or not finite:
+            return False, iteration, _OK
+        norm = 0.0
+        for i in range(nq):
+            dq = sol[i]
+            q1[i] = q1[i] + dq
+            v1[i] = v1[i] + gamma_p * dq
+            a1[i] = a1[i] + beta_p * dq
+            r = abs(dq) / (1.0 + abs(q1[i]))
+            if r > norm:
+                norm = r
+        for l in range(nc):
+            lam1[l] = lam1[l] + beta_p * sol[nq + l]
+        if norm <= tol:
+            return True, iteration, _OK
+        if iteration >= 2 and norm > 0.5 * previous_norm and norm <= ROUND_OFF_FLOOR * tol:
+            # the increments stopped shrinking just above tol: round-off of the iteration
+            # matrix (its condition number grows like n^4 with the clamped-root frame),
+            # so more iterations cannot improve q
+            return True, iteration, _OK
+        if iteration >= 3 and norm > 0.5 * previous_norm and norm > 1e3 * tol:
+            return False, iteration, _OK  # not converging quadratically: give up early
+        previous_norm = norm
+    return False, max_newton, _OK
+
+
+@kernel(inline=True)
+def _error_norm(cs: CompiledSystem, fo: np.ndarray, h: float, st: AlphaState, a1: np.ndarray):
+    """RMS of the scaled local error estimate over the free coordinates."""
+    free = cs.free
+    if free.size == 0:
+        return 0.0
+    k = (fo[_BETA] - 1.0 / 6.0) * h * h
+    acc = 0.0
+    for jj in range(free.size):
+        i = free[jj]
+        ratio = k * (a1[i] - st.a[i]) / (fo[_ATOL] + fo[_RTOL] * abs(st.q[i]))
+        acc += ratio * ratio
+    return math.sqrt(acc / free.size)
+
+
+@kernel(inline=True)
+def _interpolate(st: AlphaState, ts: float, out: np.ndarray) -> None:
+    """The state at ts within the last step into out = [q, v, a, lam]: cubic Hermite for q
+    (from q, qdot) and for qdot (from qdot, qddot), linear for the rest."""
+    q, v, a, lam = st.q, st.v, st.a, st.lam
+    q0, v0, a0, l0 = st.q_prev, st.v_prev, st.a_prev, st.lam_prev
+    t = st.clock[_T]
+    t0 = st.clock[_T_PREVIOUS]
+    nq = q.size
+    nc = lam.size
+    h = t - t0
+    if h <= 0.0 or ts >= t or ts <= t0:
+        now = h <= 0.0 or ts >= t
+        for i in range(nq):
+            out[i] = q[i] if now else q0[i]
+            out[nq + i] = v[i] if now else v0[i]
+            out[2 * nq + i] = a[i] if now else a0[i]
+        for l in range(nc):
+            out[3 * nq + l] = lam[l] if now else l0[l]
+        return
+    s = (ts - t0) / h
+    s2 = s**2.0
+    s3 = s**3.0
+    h00 = 2 * s3 - 3 * s2 + 1
+    h10 = s3 - 2 * s2 + s
+    h01 = -2 * s3 + 3 * s2
+    h11 = s3 - s2
+    h10h = h10 * h
+    h11h = h11 * h
+    for i in range(nq):
+        out[i] = h00 * q0[i] + h10h * v0[i] + h01 * q[i] + h11h * v[i]
+        out[nq + i] = h00 * v0[i] + h10h * a0[i] + h01 * v[i] + h11h * a[i]
+        out[2 * nq + i] = (1 - s) * a0[i] + s * a[i]
+    for l in range(nc):
+        out[3 * nq + l] = (1 - s) * l0[l] + s * lam[l]
+
+
+@kernel(inline=True)
+def _step(
+    cs: CompiledSystem,
+    ws: Workspace,
+    fo: np.ndarray,
+    io: np.ndarray,
+    st: AlphaState,
+    scratch: np.ndarray,
+    t_limit: float,
+    info: np.ndarray,
+) -> int:
+    """One accepted step ending at or before t_limit, or a failure status."""
+    nq = cs.n_coordinates
+    nc = cs.n_multipliers
+    am, af = fo[_AM], fo[_AF]
+    min_step, max_step = fo[_MIN_STEP], fo[_MAX_STEP]
+    adaptive = io[_ADAPTIVE] != 0
+    clock, counts = st.clock, st.counts
+    abar_s, q1, v1, a1, abar1 = scratch[0], scratch[1], scratch[2], scratch[3], scratch[4]
+    lam1 = scratch[5, :nc]
+    t = clock[_T]
+    remaining = t_limit - t
+    if remaining <= 0.0:
+        info[_INFO_T] = t
+        return _NOTHING_LEFT
+    h = _py_min(clock[_H], remaining)
+    if remaining - h < 1e-12 * _py_max(1.0, abs(t_limit)):
+        h = remaining
+    halvings = 0
+    while True:
+        _shifted_abar(fo, st, h, abar_s)
+        converged, iterations, status = _attempt(cs, ws, fo, io, st, h, scratch)
+        if status != _OK:
+            info[_INFO_T] = t + h
+            return status
+        counts[_NEWTON_IT] += iterations
+        if not converged:
+            counts[_NEWTON_FAIL] += 1
+            counts[_REJECTED] += 1
+            halvings += 1
+            if halvings > io[_MAX_HALVINGS] or h * 0.5 < min_step:
+                info[_INFO_T] = t
+                info[_INFO_H] = h
+                info[_INFO_HALVINGS] = halvings - 1
+                return _NEWTON_FAILED
+            h *= 0.5
+            continue
+        if adaptive:
+            err = _error_norm(cs, fo, h, st, a1)
+            factor = 0.9 * err ** (-1.0 / 3.0) if err > 0.0 else 5.0
+            factor = _py_min(5.0, _py_max(0.2, factor))
+            if err > 1.0 and h > min_step:
+                counts[_REJECTED] += 1
+                h = _py_max(h * factor, min_step)
+                continue
+            clock[_H] = _py_min(_py_max(h * factor, min_step), max_step)
+        # accept (abar_s is the shifted abar for this h)
+        for i in range(nq):
+            abar1[i] = ((1.0 - af) * a1[i] + af * st.a[i] - am * abar_s[i]) / (1.0 - am)
+        clock[_T_PREVIOUS] = t
+        for i in range(nq):
+            st.q_prev[i] = st.q[i]
+            st.v_prev[i] = st.v[i]
+            st.a_prev[i] = st.a[i]
+            st.jerk[i] = (a1[i] - st.a[i]) / h
+            st.q[i] = q1[i]
+            st.v[i] = v1[i]
+            st.a[i] = a1[i]
+            st.abar[i] = abar1[i]
+        for l in range(nc):
+            st.lam_prev[l] = st.lam[l]
+            st.lam[l] = lam1[l]
+        clock[_T] = t + h
+        clock[_LAST_H] = h
+        counts[_HAS_LAST_H] = 1
+        counts[_STEPS] += 1
+        clock[_SMALLEST] = _py_min(clock[_SMALLEST], h)
+        clock[_LARGEST] = _py_max(clock[_LARGEST], h)
+        return _OK
+
+
+@kernel(inline=True)
+def _sample(st: AlphaState, times: np.ndarray, samples: np.ndarray, k: int) -> tuple[int, int]:
+    """Sample the last step at every pending time it passed; then the finiteness check."""
+    t = st.clock[_T]
+    while k < times.size and times[k] <= t + 1e-12:
+        if k >= samples.shape[0]:
+            return k, _BUFFER_FULL
+        _interpolate(st, times[k], samples[k])
+        k += 1
+    for i in range(st.q.size):
+        if not (math.isfinite(st.q[i]) and math.isfinite(st.v[i])):
+            return k, _NONFINITE
+    return k, _OK
+
+
+@kernel
+def _advance(
+    cs: CompiledSystem,
+    ws: Workspace,
+    fo: np.ndarray,
+    io: np.ndarray,
+    st: AlphaState,
+    scratch: np.ndarray,
+    t_stop: float,
+    t_end: float,
+    times: np.ndarray,
+    samples: np.ndarray,
+    resume: bool,
+    info: np.ndarray,
+) -> tuple[int, int]:
+    """Steps until t >= t_stop (never past t_end), sampling at ``times``.
+
+    Returns (samples taken, status). With ``resume`` the sampling of the last accepted
+    step is completed first (after a _BUFFER_FULL return).
+    """
+    k = 0
+    pending = resume  # the last accepted step still has to be sampled
+    while True:
+        # a single call site keeps k a plain int64 (no literal specialisation)
+        if pending:
+            k, status = _sample(st, times, samples, k)
+            if status != _OK:
+                return k, status
+        # base.reached(t, t_stop), inlined: the same criterion as the driver's
+        if not st.clock[_T] < t_stop - 1e-12 * _py_max(1.0, abs(t_stop)):
+            return k, _OK
+        status = _step(cs, ws, fo, io, st, scratch, t_end, info)
+        if status != _OK:
+            return k, status
+        pending = True
+
+
+@kernel
+def _interpolate_at(st: AlphaState, ts: float, out: np.ndarray) -> None:
+    """:func:`_interpolate` callable from Python."""
+    _interpolate(st, ts, out)
+
+
+# --------------------------------------------------------------------------
+# the Python shell
+# --------------------------------------------------------------------------
 class GeneralizedAlpha(Stepper):
-    """Index-3 generalized-alpha stepper with Newton iterations (see module docstring)."""
+    """Index-3 generalized-alpha stepper with Newton iterations (see module docstring).
+
+    Parameters
+    ----------
+    system : AssembledSystem
+        The equations to integrate.
+    t0 : float
+        Initial time (s).
+    q0, v0 : ndarray
+        Initial coordinates and velocities (consistent with the constraints).
+    options : GeneralizedAlphaOptions, optional
+    """
 
     name = "generalized-alpha"
+
+    #: Rows of the sample buffer per compiled call (None: enough for the call);
+    #: a small value exercises the resumable sampling.
+    _sample_capacity: int | None = None
 
     def __init__(
         self,
@@ -104,81 +513,108 @@ class GeneralizedAlpha(Stepper):
         v0: np.ndarray,
         options: GeneralizedAlphaOptions | None = None,
     ):
-        super().__init__(system, t0, q0, v0)
-        self.options = options or GeneralizedAlphaOptions()
-        self.alpha_m, self.alpha_f, self.gamma, self.beta = generalized_alpha_parameters(
-            self.options.rho_inf
+        super().__init__(system)
+        self.options = o = options or GeneralizedAlphaOptions()
+        self.alpha_m, self.alpha_f, self.gamma, self.beta = generalized_alpha_parameters(o.rho_inf)
+        cs = system.compiled
+        self._cs = cs
+        self._ws = system.workspace()
+        nq, nc = cs.n_coordinates, cs.n_multipliers
+        q = np.array(q0, dtype=float)
+        v = np.array(v0, dtype=float)
+        t0 = float(t0)
+        if evaluate_time(cs, t0, self._ws.td) != TIME_OK:
+            raise StepFailure(f"a profile of the model is not defined at t = {t0} s")
+        if solve_accelerations(cs, self._ws, t0, self._ws.td, q, v, np.zeros(nq)) != SOLVE_OK:
+            raise StepFailure(f"singular mass matrix at t = {t0:.6g} s")
+        a = self._ws.sol[:nq].copy()
+        lam = self._ws.sol[nq:].copy()
+        h = min(o.step, o.max_step) if o.adaptive else o.step
+        self.state = AlphaState(
+            clock=np.array([t0, h, 0.0, t0, math.inf, 0.0]),
+            counts=np.array([0, 0, 0, 0, 0, 0, 1, 1], dtype=np.int64),
+            q=q,
+            v=v,
+            a=a,
+            lam=lam,
+            abar=a.copy(),
+            jerk=np.zeros(nq),
+            q_prev=q.copy(),
+            v_prev=v.copy(),
+            a_prev=a.copy(),
+            lam_prev=lam.copy(),
         )
-        self.abar = self.a.copy()
-        self.h = (
-            min(self.options.step, self.options.max_step)
-            if self.options.adaptive
-            else (self.options.step)
+        self._fopts = np.array(
+            [
+                self.alpha_m,
+                self.alpha_f,
+                self.gamma,
+                self.beta,
+                o.rtol,
+                o.atol,
+                o.min_step,
+                o.max_step,
+                o.newton_tol,
+            ],
+            dtype=float,
         )
-        self._previous = (self.t, self.q.copy(), self.v.copy(), self.a.copy(), self.lam.copy())
-        self._last_h: float | None = None
-        self._jerk = np.zeros_like(self.a)
-        free = np.ones(system.n_coordinates, dtype=bool)
-        free[system.prescribed] = False
-        self._error_mask = free
+        self._iopts = np.array([int(o.adaptive), o.max_newton, o.max_halvings], dtype=np.int64)
+        self._scratch = np.zeros((6, max(nq, nc)))
 
-    # -- checkpoints -----------------------------------------------------------
+    # -- the state -----------------------------------------------------------
+    @property
+    def t(self) -> float:
+        return float(self.state.clock[_T])
+
+    @property
+    def t_previous(self) -> float:
+        return float(self.state.clock[_T_PREVIOUS])
+
+    @property
+    def h(self) -> float:
+        """The next step (s)."""
+        return float(self.state.clock[_H])
+
+    @property
+    def last_step(self) -> float | None:
+        """The last accepted step (s), None before the first."""
+        return float(self.state.clock[_LAST_H]) if self.state.counts[_HAS_LAST_H] else None
+
+    q = property(lambda self: self.state.q)
+    v = property(lambda self: self.state.v)
+    a = property(lambda self: self.state.a)
+    lam = property(lambda self: self.state.lam)
+
+    @property
+    def stats(self) -> IntegratorStats:
+        c, k = self.state.counts, self.state.clock
+        return IntegratorStats(
+            steps=int(c[_STEPS]),
+            rejected_steps=int(c[_REJECTED]),
+            newton_iterations=int(c[_NEWTON_IT]),
+            newton_failures=int(c[_NEWTON_FAIL]),
+            factorizations=int(c[_FACTOR]),
+            residual_evaluations=int(c[_RESIDUALS]),
+            jacobian_evaluations=int(c[_JACOBIANS]),
+            smallest_step=float(k[_SMALLEST]),
+            largest_step=float(k[_LARGEST]),
+        )
+
     def state_dict(self) -> dict[str, np.ndarray]:
-        """The complete integrator state as named float arrays (for checkpoints).
+        """The complete integrator state as named arrays (for checkpoints).
 
-        Restoring it with :meth:`load_state_dict` into a stepper built from the
-        same system and options continues the integration bit for bit.
+        Restoring it with :meth:`load_state_dict` into a stepper built from the same
+        system and options continues the integration bit for bit.
         """
-        t0, q0, v0, a0, l0 = self._previous
-        stats = self.stats
-        counter = self.system.counter
-        return {
-            "t": np.array([self.t, self.t_previous, t0]),
-            "q": self.q.copy(),
-            "v": self.v.copy(),
-            "a": self.a.copy(),
-            "lam": self.lam.copy(),
-            "abar": self.abar.copy(),
-            "jerk": self._jerk.copy(),
-            "previous_q": q0.copy(),
-            "previous_v": v0.copy(),
-            "previous_a": a0.copy(),
-            "previous_lam": l0.copy(),
-            "step": np.array([self.h, np.nan if self._last_h is None else self._last_h]),
-            "counts": np.array(
-                [
-                    stats.steps,
-                    stats.rejected_steps,
-                    stats.newton_iterations,
-                    stats.newton_failures,
-                    stats.factorizations,
-                    counter.residuals,
-                    counter.jacobians,
-                ],
-                dtype=np.int64,
-            ),
-            "step_range": np.array([stats.smallest_step, stats.largest_step]),
-        }
+        return {name: np.array(value) for name, value in self.state._asdict().items()}
 
     def load_state_dict(self, state: dict[str, np.ndarray]) -> None:
         """Restore a state saved by :meth:`state_dict`."""
-        t = np.asarray(state["t"], dtype=float)
-        self.t, self.t_previous = float(t[0]), float(t[1])
-        for name in ("q", "v", "a", "lam", "abar"):
-            setattr(self, name, np.array(state[name], dtype=float))
-        self._jerk = np.array(state["jerk"], dtype=float)
-        self._previous = (
-            float(t[2]),
-            *(np.array(state[f"previous_{k}"], dtype=float) for k in ("q", "v", "a", "lam")),
-        )
-        h, last_h = (float(x) for x in state["step"])
-        self.h = h
-        self._last_h = None if np.isnan(last_h) else last_h
-        c = [int(x) for x in state["counts"]]
-        s = self.stats
-        s.steps, s.rejected_steps, s.newton_iterations, s.newton_failures, s.factorizations = c[:5]
-        self.system.counter.residuals, self.system.counter.jacobians = c[5], c[6]
-        s.smallest_step, s.largest_step = (float(x) for x in state["step_range"])
+        fields = {}
+        for name in AlphaState._fields:
+            dtype = np.int64 if name == "counts" else float
+            fields[name] = np.array(state[name], dtype=dtype)
+        self.state = AlphaState(**fields)
 
     @property
     def settings(self) -> dict[str, float | str | bool]:
@@ -191,138 +627,120 @@ class GeneralizedAlpha(Stepper):
             "rtol": o.rtol,
             "atol": o.atol,
             "newton_tol": o.newton_tol,
+            "backend": "compiled",
         }
 
-    # -- one attempt -------------------------------------------------------
-    def _attempt(self, h: float):
-        """Try a step of size h; return the new state or None if Newton fails."""
-        sys_ = self.system
-        am, af, gam, bet = self.alpha_m, self.alpha_f, self.gamma, self.beta
-        t1 = self.t + h
-        abar = self._shifted_abar(h)
-        a = self.a.copy()  # predictor: qddot_{n+1} = qddot_n
-        abar1 = ((1.0 - af) * a + af * self.a - am * abar) / (1.0 - am)
-        q = self.q + h * self.v + h * h * ((0.5 - bet) * abar + bet * abar1)
-        v = self.v + h * ((1.0 - gam) * abar + gam * abar1)
-        lam = self.lam.copy()
-        beta_p = (1.0 - am) / (bet * h * h * (1.0 - af))
-        gamma_p = gam / (bet * h)
-        nq, nc = sys_.n_coordinates, sys_.n_multipliers
-        mat = np.zeros((nq + nc, nq + nc))
-        tol = self.options.newton_tol
-        previous_norm = math.inf
-        for iteration in range(1, self.options.max_newton + 1):
-            f = sys_.forces(t1, q, v, a, jacobian=True)
-            Cq = sys_.constraint_jacobian(t1, q)
-            r_eq = (f.residual + Cq.T @ lam) / beta_p
-            r_c = sys_.constraint(t1, q)
-            mat[:nq, :nq] = f.da + (gamma_p / beta_p) * f.dv + f.dq / beta_p
-            mat[:nq, nq:] = Cq.T
-            mat[nq:, :nq] = Cq
-            mat[nq:, nq:] = 0.0
-            try:
-                sol = np.linalg.solve(mat, -np.concatenate([r_eq, r_c]))
-            except np.linalg.LinAlgError:
-                return None, iteration
-            self.stats.factorizations += 1
-            dq = sol[:nq]
-            if not np.all(np.isfinite(sol)):
-                return None, iteration
-            q = q + dq
-            v = v + gamma_p * dq
-            a = a + beta_p * dq
-            lam = lam + beta_p * sol[nq:]
-            norm = float(np.max(np.abs(dq) / (1.0 + np.abs(q))))
-            if norm <= tol:
-                return (t1, q, v, a, lam), iteration
-            if iteration >= 2 and norm > 0.5 * previous_norm and norm <= ROUND_OFF_FLOOR * tol:
-                # the increments stopped shrinking just above tol: round-off of the iteration
-                # matrix (its condition number grows like n^4 with the clamped-root frame),
-                # so more iterations cannot improve q
-                return (t1, q, v, a, lam), iteration
-            if iteration >= 3 and norm > 0.5 * previous_norm and norm > 1e3 * tol:
-                return None, iteration  # not converging quadratically: give up early
-            previous_norm = norm
-        return None, self.options.max_newton
-
-    def _error_norm(self, h: float, a1: np.ndarray) -> float:
-        o = self.options
-        err = (self.beta - 1.0 / 6.0) * h * h * (a1 - self.a)
-        scale = o.atol + o.rtol * np.abs(self.q)
-        ratio = (err / scale)[self._error_mask]
-        return float(np.sqrt(np.mean(ratio * ratio))) if ratio.size else 0.0
-
     # -- the contract --------------------------------------------------------
-    def step(self, t_limit: float) -> None:
+    def _step_impl(self, t_limit: float) -> None:
+        # one compiled call that stops after the first accepted step
+        t = self.t
+        just_after = t + 3e-12 * max(1.0, abs(t))
+        self._run(just_after, t_limit, np.zeros(0))
+
+    def interpolate(self, t: float) -> Sample:
+        cs = self._cs
+        nq, nc = cs.n_coordinates, cs.n_multipliers
+        out = np.empty(3 * nq + nc)
+        _interpolate_at(self.state, float(t), out)
+        return out[:nq], out[nq : 2 * nq], out[2 * nq : 3 * nq], out[3 * nq :]
+
+    def _capacity(self, times: np.ndarray, t_stop: float) -> int:
+        """Sample rows enough for one call: steps end at most one step past t_stop."""
+        if self._sample_capacity is not None:
+            return min(times.size, max(1, self._sample_capacity))
         o = self.options
-        remaining = t_limit - self.t
-        if remaining <= 0.0:
-            raise StepFailure(f"step called at t = {self.t} s with nothing left to integrate")
-        h = min(self.h, remaining)
-        if remaining - h < 1e-12 * max(1.0, abs(t_limit)):
-            h = remaining
-        halvings = 0
+        h_max = max(self.h, o.min_step, o.max_step if o.adaptive else 0.0)
+        bound = t_stop + 2.0 * h_max + 1e-9 * max(1.0, abs(t_stop))
+        return min(times.size, int(np.searchsorted(times, bound, side="right")) + 1)
+
+    def advance(self, t_stop: float, t_end: float, sample_times: np.ndarray) -> list[Sample]:
+        """Take steps until ``self.t >= t_stop`` without passing ``t_end`` (compiled).
+
+        Same contract as :meth:`Stepper.advance`.
+        """
+        if self.status != "running":
+            raise StepFailure(f"the stepper has {self.status} at t = {self.t:.6g} s")
+        return self._run(t_stop, t_end, np.ascontiguousarray(sample_times, dtype=float))
+
+    def _run(self, t_stop: float, t_end: float, times: np.ndarray) -> list[Sample]:
+        cs = self._cs
+        nq, nc = cs.n_coordinates, cs.n_multipliers
+        info = np.zeros(3)
+        width = 3 * nq + nc
+        samples: list[Sample] = []
+        resume = False
         while True:
-            result, iterations = self._attempt(h)
-            self.stats.newton_iterations += iterations
-            if result is None:
-                self.stats.newton_failures += 1
-                self.stats.rejected_steps += 1
-                halvings += 1
-                if halvings > o.max_halvings or h * 0.5 < o.min_step:
-                    raise StepFailure(
-                        f"Newton iterations did not converge at t = {self.t:.6g} s "
-                        f"(step {h:.3g} s after {halvings - 1} halvings)"
-                    )
-                h *= 0.5
-                continue
-            t1, q1, v1, a1, lam1 = result
-            if o.adaptive:
-                err = self._error_norm(h, a1)
-                factor = 0.9 * err ** (-1.0 / 3.0) if err > 0.0 else 5.0
-                factor = min(5.0, max(0.2, factor))
-                if err > 1.0 and h > o.min_step:
-                    self.stats.rejected_steps += 1
-                    h = max(h * factor, o.min_step)
-                    continue
-                self.h = min(max(h * factor, o.min_step), o.max_step)
-            self._accept(h, t1, q1, v1, a1, lam1)
-            return
+            buffer = np.empty((self._capacity(times, t_stop), width))
+            k, status = _advance(
+                cs,
+                self._ws,
+                self._fopts,
+                self._iopts,
+                self.state,
+                self._scratch,
+                float(t_stop),
+                float(t_end),
+                times,
+                buffer,
+                resume,
+                info,
+            )
+            for row in buffer[:k]:
+                samples.append((row[:nq], row[nq : 2 * nq], row[2 * nq : 3 * nq], row[3 * nq :]))
+            times = times[k:]
+            if status != _BUFFER_FULL:
+                break
+            resume = True
+        if status == _OK:
+            return samples
+        self.status = "failed"
+        if status in (_LENGTH_UNDEFINED, _SUPPORT_UNDEFINED):
+            exc = self._profile_error(status, float(info[_INFO_T]))
+        elif status == _NEWTON_FAILED:
+            exc = StepFailure(
+                f"Newton iterations did not converge at t = {self.t:.6g} s "
+                f"(step {info[_INFO_H]:.3g} s after {int(info[_INFO_HALVINGS])} halvings)"
+            )
+        elif status == _NOTHING_LEFT:
+            exc = StepFailure(f"step called at t = {self.t} s with nothing left to integrate")
+        else:
+            exc = StepFailure(f"the state became non-finite at t = {self.t:.6g} s")
+        exc.samples = samples  # type: ignore[attr-defined]
+        raise exc
 
-    def _shifted_abar(self, h: float) -> np.ndarray:
-        """abar_n re-centred for a step h (it approximates qddot(t_n + (alpha_m - alpha_f) h))."""
-        if self._last_h is None or h == self._last_h:
-            return self.abar
-        return self.abar + (self.alpha_m - self.alpha_f) * (h - self._last_h) * self._jerk
-
-    def _accept(self, h, t1, q1, v1, a1, lam1) -> None:
-        am, af = self.alpha_m, self.alpha_f
-        abar1 = ((1.0 - af) * a1 + af * self.a - am * self._shifted_abar(h)) / (1.0 - am)
-        self._previous = (self.t, self.q, self.v, self.a, self.lam)
-        self._jerk = (a1 - self.a) / h
-        self.t_previous = self.t
-        self.t, self.q, self.v, self.a, self.lam = t1, q1, v1, a1, lam1
-        self.abar = abar1
-        self._last_h = h
-        self.stats.record_step(h)
-
-    def interpolate(self, t: float) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
-        t0, q0, v0, a0, l0 = self._previous
-        h = self.t - t0
-        if h <= 0.0 or t >= self.t:
-            return self.q.copy(), self.v.copy(), self.a.copy(), self.lam.copy()
-        if t <= t0:
-            return q0.copy(), v0.copy(), a0.copy(), l0.copy()
-        s = (t - t0) / h
-        # cubic Hermite for q (from q, qdot) and for qdot (from qdot, qddot); linear for the rest
-        h00, h10, h01, h11 = (
-            2 * s**3 - 3 * s**2 + 1,
-            s**3 - 2 * s**2 + s,
-            -2 * s**3 + 3 * s**2,
-            (s**3 - s**2),
+    def _profile_error(self, status: int, t: float) -> Exception:
+        """The profile's own error for a time outside its table."""
+        model = self.system.model
+        profiles = (
+            [model.length] if status == _LENGTH_UNDEFINED else model.support.prescribed().values()
         )
-        q = h00 * q0 + h10 * h * v0 + h01 * self.q + h11 * h * self.v
-        v = h00 * v0 + h10 * h * a0 + h01 * self.v + h11 * h * self.a
-        a = (1 - s) * a0 + s * self.a
-        lam = (1 - s) * l0 + s * self.lam
-        return q, v, a, lam
+        for profile in profiles:
+            try:
+                profile.evaluate(t)
+            except ValueError as exc:
+                return exc
+        return ValueError(f"time {t} s is outside the table of a profile")
+
+
+def warm_up() -> float:
+    """Compile (or load from the on-disk cache) every kernel on a tiny model.
+
+    Returns
+    -------
+    float
+        Wall time spent (s): the compilation time on a cold cache, the loading
+        time otherwise.
+    """
+    import time
+
+    from ..formulation.system import assemble
+    from ..model import Beam, BeamModel, ConstantRate
+
+    start = time.perf_counter()
+    beam = Beam.circular(0.03, 2000.0, 2e8)
+    system = assemble(BeamModel(beam=beam, length=ConstantRate(1.0, 0.1), elements=1))
+    q0, v0 = system.initial_state()
+    stepper = GeneralizedAlpha(system, 0.0, q0, v0, GeneralizedAlphaOptions(step=1e-3))
+    stepper.advance(2e-3, 2e-3, np.array([1e-3, 2e-3]))
+    system.forces(0.0, q0, v0, np.zeros_like(q0), jacobian=True)
+    return time.perf_counter() - start

@@ -20,8 +20,9 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.integrate import Radau
 
-from ..formulation.system import AssembledSystem
-from .base import StepFailure, Stepper
+from ..formulation.linalg import SOLVE_OK
+from ..formulation.system import AssembledSystem, solve_accelerations
+from .base import IntegratorStats, StepFailure, Stepper
 
 __all__ = ["MinimalRadau", "RadauOptions"]
 
@@ -38,17 +39,12 @@ class RadauOptions:
         Largest step (s).
     first_step : float or None
         Initial step (s); None lets SciPy choose.
-    compiled : bool
-        Evaluate the equations of motion with the compiled kernels (the same
-        equations, tested equal to round-off) instead of the NumPy reference;
-        the time discretisation is SciPy's either way.
     """
 
     rtol: float = 1e-10
     atol: float = 1e-12
     max_step: float = 0.01
     first_step: float | None = None
-    compiled: bool = True
 
 
 class MinimalRadau(Stepper):
@@ -65,18 +61,16 @@ class MinimalRadau(Stepper):
         t_bound: float,
         options: RadauOptions | None = None,
     ):
+        super().__init__(system)
         self.options = options or RadauOptions()
-        self._compiled = None
-        if self.options.compiled:
-            from ..formulation import compiled as cf
-
-            try:
-                cm = cf.pack(system)
-            except NotImplementedError:
-                cm = None
-            if cm is not None:
-                self._compiled = (cf, cm, cf.workspace(cm), np.zeros(system.n_coordinates))
-        super().__init__(system, t0, q0, v0)
+        self._stats = IntegratorStats()
+        self._ws = system.workspace()
+        self._zero = np.zeros(system.n_coordinates)
+        self.t = float(t0)
+        self.t_previous = self.t
+        self.q = np.array(q0, dtype=float)
+        self.v = np.array(v0, dtype=float)
+        self.a, self.lam = system.consistent_acceleration(self.t, self.q, self.v)
         self.free = system.free
         self.nf = self.free.size
         y0 = np.concatenate([self.q[self.free], self.v[self.free]])
@@ -102,8 +96,11 @@ class MinimalRadau(Stepper):
             "rtol": o.rtol,
             "atol": o.atol,
             "max_step": o.max_step,
-            "backend": "compiled" if self._compiled is not None else "reference",
         }
+
+    @property
+    def stats(self) -> IntegratorStats:
+        return self._stats
 
     def _full_state(self, t: float, y: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         sys_ = self.system
@@ -115,29 +112,23 @@ class MinimalRadau(Stepper):
         return q, v, a
 
     def _acceleration(self, t: float, y: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        # [[M, C_q^T], [C_q, 0]] [a; lambda] = [-F(a = 0); b'']: a_p = b'' and
+        # M_ff a_f = -F_f - M_fp b'', the same elimination in one banded solve
         q, v, a = self._full_state(t, y)
-        if self._compiled is not None:
-            # [[M, C_q^T], [C_q, 0]] [a; lambda] = [-F(a = 0); b'']: a_p = b'' and
-            # M_ff a_f = -F_f - M_fp b'', the same elimination in one banded solve
-            cf, cm, w, zero = self._compiled
-            L, Ld, Ldd = self.system.length_state(t)
-            bdd = np.ascontiguousarray(a[self.system.prescribed])
-            if cf.solve_accelerations(cm, w, L, Ld, Ldd, q, v, zero, bdd) != cf.SOLVE_OK:
-                raise StepFailure(f"singular mass matrix at t = {t:.6g} s")
-            self.system.counter.residuals += 1
-            a[self.free] = w.sol[self.free]
-            return q, v, a
-        f = self.system.forces(t, q, v, a, jacobian="mass")
-        f_idx = self.free
-        a[f_idx] = np.linalg.solve(f.da[np.ix_(f_idx, f_idx)], -f.residual[f_idx])
+        sys_ = self.system
+        td = sys_.time_data(t, self._ws)
+        status = solve_accelerations(sys_.compiled, self._ws, t, td, q, v, self._zero)
+        if status != SOLVE_OK:
+            raise StepFailure(f"singular mass matrix at t = {t:.6g} s")
+        self._stats.residual_evaluations += 1
+        self._stats.jacobian_evaluations += 1
+        a[self.free] = self._ws.sol[self.free]
         return q, v, a
 
     def _forces(self, t: float, q: np.ndarray, v: np.ndarray, a: np.ndarray):
         """(residual, dF/dq, dF/dv, dF/da) as dense arrays."""
-        if self._compiled is not None:
-            cf, cm, _, _ = self._compiled
-            self.system.counter.jacobians += 1
-            return cf.compiled_forces(cm, t, q, v, a)
+        self._stats.residual_evaluations += 1
+        self._stats.jacobian_evaluations += 1
         f = self.system.forces(t, q, v, a, jacobian=True)
         return f.residual, f.dq, f.dv, f.da
 
@@ -158,15 +149,10 @@ class MinimalRadau(Stepper):
         return jac
 
     def _reactions(self, t: float, q: np.ndarray, v: np.ndarray, a: np.ndarray) -> np.ndarray:
-        if self._compiled is not None:
-            cf, cm, w, _ = self._compiled
-            L, Ld, Ldd = self.system.length_state(t)
-            cf.residual(cm, L, Ld, Ldd, q, v, a, w)
-            return -w.res[self.system.prescribed]
-        f = self.system.forces(t, q, v, a)
-        return -f.residual[self.system.prescribed]
+        self._stats.residual_evaluations += 1
+        return -self.system.forces(t, q, v, a).residual[self.system.prescribed]
 
-    def step(self, t_limit: float) -> None:
+    def _step_impl(self, t_limit: float) -> None:
         solver = self._solver
         if solver.status != "running":
             raise StepFailure(f"Radau cannot continue at t = {self.t:.6g} s ({solver.status})")
@@ -175,8 +161,8 @@ class MinimalRadau(Stepper):
             raise StepFailure(f"Radau failed at t = {solver.t:.6g} s: {message}")
         self._dense = solver.dense_output()
         self.t_previous = self.t
-        self.stats.record_step(solver.t - self.t)
-        self.stats.factorizations = solver.nlu
+        self._stats.record_step(solver.t - self.t)
+        self._stats.factorizations = solver.nlu
         self.t = solver.t
         self.q, self.v, self.a = self._acceleration(self.t, solver.y)
         self.lam = self._reactions(self.t, self.q, self.v, self.a)

@@ -6,6 +6,7 @@ equations of motion.
 
 from .attachments import TipAttachment, TipBody, TipMass
 from .beam import Beam, RayleighDamping
+from .loads import TipLoad
 from .profiles import (
     ConstantRate,
     LengthProfile,
@@ -16,7 +17,7 @@ from .profiles import (
     UserFunction,
     first_time_below,
 )
-from .support import HubSupport, PinSupport, Support
+from .support import HubSupport, PinSupport, Support, TrolleySupport
 from .system_model import BeamModel, InitialState
 
 __all__ = [
@@ -35,7 +36,9 @@ __all__ = [
     "Tabulated",
     "TipAttachment",
     "TipBody",
+    "TipLoad",
     "TipMass",
+    "TrolleySupport",
     "UserFunction",
     "first_time_below",
 ]

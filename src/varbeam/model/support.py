@@ -1,17 +1,20 @@
 """How the beam root is held: the guide through which the beam is fed.
 
-Both supports clamp the beam in a guide that turns with the body frame (the
+Every support clamps the beam in a guide that turns with the body frame (the
 paper's cantilever reference condition u = w = dw/dX = 0 at X = 0). They differ in
-what holds the guide.
+what holds the guide: a pin at the origin, a driven hub at the origin, or a trolley
+that carries the pin (or a hub) along a prescribed path.
 """
 
 from __future__ import annotations
 
 from dataclasses import dataclass
 
-from .profiles import Profile
+from .profiles import ConstantRate, Profile
 
-__all__ = ["HubSupport", "PinSupport", "Support"]
+__all__ = ["HubSupport", "PinSupport", "Support", "TrolleySupport"]
+
+_ZERO = ConstantRate(0.0, 0.0)
 
 
 @dataclass(frozen=True)
@@ -23,6 +26,10 @@ class PinSupport:
     """
 
     kind: str = "pin"
+
+    def prescribed(self) -> dict[str, Profile]:
+        """Coordinate name -> its prescribed value b(t)."""
+        return {"frame.R_x": _ZERO, "frame.R_y": _ZERO}
 
 
 @dataclass(frozen=True)
@@ -38,5 +45,36 @@ class HubSupport:
     angle: Profile
     kind: str = "hub"
 
+    def prescribed(self) -> dict[str, Profile]:
+        return {"frame.R_x": _ZERO, "frame.R_y": _ZERO, "frame.theta": self.angle}
 
-Support = PinSupport | HubSupport
+
+@dataclass(frozen=True)
+class TrolleySupport:
+    """The pin (or, with an angle profile, a hub) on a trolley moving along x(t), y(t).
+
+    The overhead crane whose trolley travels while it hoists. The trolley's motion is
+    prescribed (it is driven, whatever the load), so its work on the beam is the
+    power of the support reactions.
+
+    Parameters
+    ----------
+    x, y : Profile
+        Position of the pin (m), inertial frame.
+    angle : Profile, optional
+        theta(t) (rad) of a hub on the trolley; None for a pin (theta free).
+    """
+
+    x: Profile
+    y: Profile
+    angle: Profile | None = None
+    kind: str = "trolley"
+
+    def prescribed(self) -> dict[str, Profile]:
+        out: dict[str, Profile] = {"frame.R_x": self.x, "frame.R_y": self.y}
+        if self.angle is not None:
+            out["frame.theta"] = self.angle
+        return out
+
+
+Support = PinSupport | HubSupport | TrolleySupport

@@ -12,8 +12,9 @@ from dataclasses import dataclass, field
 
 from .attachments import TipAttachment, TipBody, TipMass
 from .beam import Beam
+from .loads import TipLoad
 from .profiles import Profile, first_time_below
-from .support import HubSupport, PinSupport, Support
+from .support import HubSupport, PinSupport, Support, TrolleySupport
 
 __all__ = ["BeamModel", "InitialState"]
 
@@ -52,6 +53,8 @@ class BeamModel:
         Gravitational acceleration vector (m/s^2), inertial frame.
     tip : TipMass or TipBody or None
         Payload at the tip.
+    tip_load : TipLoad or None
+        Force and torque applied at the tip.
     initial : InitialState
         Initial body angle and rate.
     min_length : float
@@ -66,6 +69,7 @@ class BeamModel:
     tip: TipAttachment | None = None
     initial: InitialState = field(default_factory=InitialState)
     min_length: float = 1e-3
+    tip_load: TipLoad | None = None
 
     def __post_init__(self) -> None:
         if not isinstance(self.elements, int) or self.elements < 1:
@@ -74,8 +78,10 @@ class BeamModel:
             raise ValueError(f"length_profile.min_length must be > 0 m, got {self.min_length}")
         if len(self.gravity) != 2 or not all(math.isfinite(g) for g in self.gravity):
             raise ValueError("loads.gravity must be two finite numbers (m/s^2)")
-        if not isinstance(self.support, PinSupport | HubSupport):
-            raise TypeError("support must be a PinSupport or a HubSupport")
+        if not isinstance(self.support, PinSupport | HubSupport | TrolleySupport):
+            raise TypeError("support must be a PinSupport, a HubSupport or a TrolleySupport")
+        if self.tip_load is not None and not isinstance(self.tip_load, TipLoad):
+            raise TypeError("tip_load must be a TipLoad or None")
         if self.tip is not None and not isinstance(self.tip, TipMass | TipBody):
             raise TypeError("tip must be a TipMass, a TipBody or None")
 

@@ -39,6 +39,15 @@ def partial_path(path: str | Path) -> Path:
     return path.with_name(path.name + ".partial")
 
 
+def checkpoint_of(stepper, wall_time: float) -> dict[str, np.ndarray]:
+    """The stepper's state with the time it holds (s) and the wall time so far (s)."""
+    return {
+        **stepper.state_dict(),
+        "time": np.array([stepper.t]),
+        "wall": np.array([wall_time]),
+    }
+
+
 def _checkpoint_variables(state: dict[str, np.ndarray]) -> dict[str, xr.Variable]:
     return {
         f"{CHECKPOINT_PREFIX}{k}": xr.Variable((f"{CHECKPOINT_PREFIX}{k}_index",), np.asarray(v))
@@ -55,7 +64,7 @@ def write_result(
     ds = result.dataset
     if checkpoint is not None:
         ds = ds.assign(_checkpoint_variables(checkpoint))
-        ds.attrs["checkpoint_time"] = float(checkpoint["t"][0])
+        ds.attrs["checkpoint_time"] = float(checkpoint["time"][0])
     return _atomic_write(Path(path), lambda tmp: ds.to_netcdf(tmp, engine="h5netcdf"))
 
 
@@ -147,9 +156,8 @@ class RunRecorder:
         self._samples.extend(samples)
         due = self._next_checkpoint is not None and reached(stepper.t, self._next_checkpoint)
         if due:
-            self.checkpoint = stepper.state_dict()
             elapsed = _time.perf_counter() - self._wall_start + self._wall_before
-            self.checkpoint["wall"] = np.array([elapsed])
+            self.checkpoint = checkpoint_of(stepper, elapsed)
             self._next_checkpoint = self._checkpoint_after(stepper.t)
         if due or _time.perf_counter() - self._last_flush >= self.flush_every:
             self.flush(stepper)
@@ -210,8 +218,7 @@ class RunRecorder:
         """Write the final file; an incomplete run keeps a checkpoint of its last state."""
         checkpoint = None
         if not result.complete:
-            checkpoint = stepper.state_dict()
-            checkpoint["wall"] = np.array([raw.wall_time])
+            checkpoint = checkpoint_of(stepper, raw.wall_time)
         path = write_result(result, self.path, checkpoint)
         if self.partial.exists():
             self.partial.unlink()

@@ -51,7 +51,12 @@ class BeamSamples:
         self.v = np.atleast_2d(v)
         self.xi = np.asarray(xi, dtype=float)
         n = system.model.elements
-        ie = system.layout.elastic
+        coords = system.coordinates
+        ie = coords["beam.e"]
+        self.theta = self.q[:, coords.index("frame.theta")]
+        self.theta_rate = self.v[:, coords.index("frame.theta")]
+        self.R = self.q[:, coords["frame.R"]]
+        self.R_rate = self.v[:, coords["frame.R"]]
         I = system.integrals
         self.e = I.nodal(self.q[:, ie])
         self.ed = I.nodal(self.v[:, ie])
@@ -75,12 +80,12 @@ class BeamSamples:
         xi = self.xi[None, :]
         c = Ld * (1.0 - xi) / L
         ub = self.body_position()
-        thd = self.v[:, 2][:, None]
+        thd = self.theta_rate[:, None]
         vx = Ld * xi + self.fd["u"] + c * (L + self.f["du"]) - thd * ub[..., 1]
         vy = self.fd["w"] + c * self.f["dw"] + thd * ub[..., 0]
-        th = self.q[:, 2]
+        th = self.theta
         cos, sin = np.cos(th)[:, None], np.sin(th)[:, None]
-        rdx, rdy = self.v[:, 0][:, None], self.v[:, 1][:, None]
+        rdx, rdy = self.R_rate[:, 0][:, None], self.R_rate[:, 1][:, None]
         vx = vx + cos * rdx + sin * rdy
         vy = vy - sin * rdx + cos * rdy
         return np.stack([vx, vy], axis=-1)
@@ -88,10 +93,10 @@ class BeamSamples:
     def inertial_position(self) -> np.ndarray:
         """r = R + A ubar, shape (k, p, 2) (m)."""
         ub = self.body_position()
-        th = self.q[:, 2]
+        th = self.theta
         cos, sin = np.cos(th)[:, None], np.sin(th)[:, None]
-        x = self.q[:, 0][:, None] + cos * ub[..., 0] - sin * ub[..., 1]
-        y = self.q[:, 1][:, None] + sin * ub[..., 0] + cos * ub[..., 1]
+        x = self.R[:, 0][:, None] + cos * ub[..., 0] - sin * ub[..., 1]
+        y = self.R[:, 1][:, None] + sin * ub[..., 0] + cos * ub[..., 1]
         return np.stack([x, y], axis=-1)
 
 
@@ -106,7 +111,7 @@ def tip_kinematics(system: AssembledSystem, t, q, v) -> dict[str, np.ndarray]:
     s = BeamSamples(system, t, q, v, np.array([1.0]))
     r = s.inertial_position()[:, 0, :]
     vb = s.body_velocity()[:, 0, :]
-    th = s.q[:, 2]
+    th = s.theta
     vel = np.stack(
         [
             np.cos(th) * vb[:, 0] - np.sin(th) * vb[:, 1],
@@ -129,8 +134,9 @@ def tip_body_position(system: AssembledSystem, t, q, v) -> dict[str, np.ndarray]
     if not isinstance(tip, TipBody):
         raise ValueError("the model has no tip body")
     kin = tip_kinematics(system, t, q, v)
-    phi = np.atleast_2d(q)[:, system.layout.phi]
-    phid = np.atleast_2d(v)[:, system.layout.phi]
+    iphi = system.coordinates.index("tip.phi")
+    phi = np.atleast_2d(q)[:, iphi]
+    phid = np.atleast_2d(v)[:, iphi]
     ell = tip.offset
     x = kin["x"] + ell * np.cos(phi)
     y = kin["y"] + ell * np.sin(phi)

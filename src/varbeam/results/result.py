@@ -16,10 +16,9 @@ from pathlib import Path
 import numpy as np
 import xarray as xr
 
-from ..formulation.energy_flux import power_balance
 from ..formulation.system import AssembledSystem
 from ..integrate.driver import RawSolution
-from ..model import HubSupport, TipBody
+from ..model import TipBody, TrolleySupport
 from . import recovery
 
 __all__ = ["TIME_SERIES", "SimulationResult", "build_result"]
@@ -41,8 +40,8 @@ TIME_SERIES: dict[str, tuple[str, str]] = {
         "W",
         "power entering through the root with the fed material (dE/dt without support, damping)",
     ),
-    "power_support": ("W", "power of the support reactions (hub torque)"),
-    "constraint_violation": ("m", "|R|, the distance of the beam root from the pin"),
+    "power_support": ("W", "power of the support reactions (driven hub, moving trolley)"),
+    "constraint_violation": ("m", "distance of the beam root from the pin (|R - R_pin|)"),
     "pin_force_x": ("N", "force of the support on the beam, inertial X"),
     "pin_force_y": ("N", "force of the support on the beam, inertial Y"),
     "root_moment": ("N m", "bending moment EI w_XX at the root (from the elastic coordinates)"),
@@ -51,6 +50,13 @@ TIME_SERIES: dict[str, tuple[str, str]] = {
 HUB_SERIES = {
     "hub_torque": ("N m", "torque of the hub on the beam"),
     "hub_angle_error": ("rad", "theta minus the prescribed hub angle"),
+}
+TROLLEY_SERIES = {
+    "trolley_x": ("m", "inertial X of the trolley's pin"),
+    "trolley_y": ("m", "inertial Y of the trolley's pin"),
+}
+LOAD_SERIES = {
+    "power_load": ("W", "power of the applied tip force and torque"),
 }
 TIP_BODY_SERIES = {
     "tip_body_angle": ("rad", "absolute angle of the tip body's pin-to-centre line"),
@@ -142,9 +148,14 @@ def _series(values: np.ndarray, unit: str, description: str) -> xr.Variable:
 def series_units(system: AssembledSystem) -> dict[str, tuple[str, str]]:
     """Name -> (unit, description) of every time series this system's results hold."""
     out = dict(TIME_SERIES)
-    if isinstance(system.model.support, HubSupport):
+    model = system.model
+    if "frame.theta" in model.support.prescribed():
         out.update(HUB_SERIES)
-    if isinstance(system.model.tip, TipBody):
+    if isinstance(model.support, TrolleySupport):
+        out.update(TROLLEY_SERIES)
+    if model.tip_load is not None:
+        out.update(LOAD_SERIES)
+    if isinstance(model.tip, TipBody):
         out.update(TIP_BODY_SERIES)
     return out
 
@@ -169,12 +180,13 @@ def compute_series(
     tip = recovery.tip_kinematics(system, t, q, v)
     en = recovery.energies(system, t, q, v)
     roots = recovery.root_loads(system, t, q)
-    power = [power_balance(system, *row) for row in zip(t, q, v, a, lam, strict=True)]
+    power = [system.power_balance(*row) for row in zip(t, q, v, a, lam, strict=True)]
     # rows of C(t, q): R_x, R_y (m), then theta - theta_hub(t) (rad) for a hub
     residual = np.array([system.constraint(float(s), qq) for s, qq in zip(t, q, strict=True)])
+    ith = system.coordinates.index("frame.theta")
     values = {
-        "theta": q[:, 2],
-        "theta_rate": v[:, 2],
+        "theta": q[:, ith],
+        "theta_rate": v[:, ith],
         "tip_x": tip["x"],
         "tip_y": tip["y"],
         "tip_u": tip["u"],
@@ -195,6 +207,11 @@ def compute_series(
     if "hub_torque" in names:
         values["hub_torque"] = -lam[:, 2]
         values["hub_angle_error"] = residual[:, 2]
+    if "trolley_x" in names:
+        values["trolley_x"] = q[:, system.coordinates.index("frame.R")]
+        values["trolley_y"] = q[:, system.coordinates.index("frame.R") + 1]
+    if "power_load" in names:
+        values["power_load"] = np.array([p["load"] for p in power])
     if "tip_body_angle" in names:
         body = recovery.tip_body_position(system, t, q, v)
         values["tip_body_angle"] = body["angle"]
@@ -318,7 +335,7 @@ def build_result(
     base_attrs = {
         "model": system.label,
         "degrees_of_freedom": int(system.n_coordinates),
-        "elastic_coordinates": int(system.layout.n_elastic),
+        "elastic_coordinates": int(system.n_elastic),
         "integration_wall_time_s": float(raw.wall_time),
         "steps": int(stats.steps),
         "newton_iterations": int(stats.newton_iterations),
