@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-from conftest import scenario
+from tests.helpers import scenario
 from varbeam.comparison import compare, comparison_table
 
 
@@ -36,7 +36,7 @@ def test_all_modes_reproduce_the_full_model():
 
 def test_reduced_model_reports_its_mode_frequencies_at_the_current_length():
     """Fixed-interface frequencies at L(t): bending ~ 1/L^2, axial ~ 1/L (clamped-free)."""
-    from conftest import paper_beam
+    from tests.helpers import paper_beam
     from varbeam.simulation import simulate, with_modes
 
     res = simulate(with_modes(scenario("reverse-spaghetti", mesh={"elements": 20}), 2, 1))

@@ -33,10 +33,9 @@ symbolic_model(n, tip_mass=False)          -> SimpleNamespace with the sympy obj
 When tip_mass is False the m_tip argument must be 0 (a nonzero value raises
 ValueError instead of being silently ignored).
 
-The self-checks are the test_* functions at the bottom.  pytest only collects
-files matching test_*.py by default, so run them by naming the file explicitly:
-    pytest tests/formulation/lagrange_reference.py
-or run this file as a script (python lagrange_reference.py) for a verbose report.
+The self-checks are the check_* functions at the bottom; the test suite runs them
+(tests/formulation/test_lagrange_reference.py), and running this file as a script
+(python -m tests.formulation.lagrange_reference) prints a verbose report.
 
 Implementation notes
 --------------------
@@ -500,7 +499,7 @@ def _split_affine(res_f, q, qd, idx, *params, **kw):
 # ----------------------------------------------------------------------------
 # self-checks (pytest: name this file explicitly on the command line)
 # ----------------------------------------------------------------------------
-def test_rigid_limit_theta():
+def check_rigid_limit_theta():
     rng = np.random.default_rng(1)
     for n in (1, 2, 3):
         for tip in (False, True):
@@ -521,7 +520,7 @@ def test_rigid_limit_theta():
                 assert abs(r[2] - ref) <= 1e-12 * max(1.0, abs(ref)), (n, tip, r[2], ref)
 
 
-def test_rigid_limit_translation():
+def check_rigid_limit_translation():
     """Rigid limit of the R rows (checks the root momentum flux term):
     res_R = m L Rdd + m L A [Lddot - thd^2 L/2, thdd L/2 + 2 Ldot thd] - m L g
             + m_tip (Rdd + A [Lddot - thd^2 L, thdd L + 2 Ldot thd] - g)."""
@@ -630,11 +629,11 @@ def _structure_and_energy_check(verbose=False):
     return drift
 
 
-def test_structure_and_energy_conservation():
+def check_structure_and_energy_conservation():
     _structure_and_energy_check(verbose=False)
 
 
-def test_lagrange_by_finite_differences():
+def check_lagrange_by_finite_differences():
     """Independent check of the symbolic Lagrange machinery (chain rule through
     theta, L, Ldot, the root flux): rebuild every term of res_k numerically from
     the energy functions alone, with finite differences in qd, q and along a
@@ -687,7 +686,7 @@ def test_lagrange_by_finite_differences():
     assert np.allclose(res, ref, rtol=1e-10, atol=1e-10 * np.abs(res).max()), err
 
 
-def test_codegen_matches_lambdify():
+def check_codegen_matches_lambdify():
     """The compiled polynomial evaluator equals sympy.lambdify of the same
     (cos/sin/1/L substituted) expressions, and batched qdd columns equal
     single evaluations."""
@@ -720,7 +719,7 @@ def test_codegen_matches_lambdify():
             )
 
 
-def test_free_structure_n1(verbose=False):
+def check_free_structure_n1(verbose=False):
     """n = 1, free body (R not pinned), Ldot != 0: res affine in qdd with a
     symmetric positive-definite coefficient matrix."""
     s = symbolic_model(1, True)
@@ -774,13 +773,13 @@ if __name__ == "__main__":
                 f"compile {t2 - t1:.3f} s"
             )
     t0 = time.perf_counter()
-    test_rigid_limit_theta()
-    test_rigid_limit_translation()
+    check_rigid_limit_theta()
+    check_rigid_limit_translation()
     print("[rigid limits] ok")
-    test_lagrange_by_finite_differences()
+    check_lagrange_by_finite_differences()
     print("[finite-difference Lagrange check, Ldot != 0, free R] ok")
-    test_codegen_matches_lambdify()
+    check_codegen_matches_lambdify()
     print("[codegen vs lambdify] ok")
     _structure_and_energy_check(verbose=True)
-    test_free_structure_n1(verbose=True)
+    check_free_structure_n1(verbose=True)
     print(f"checks took {time.perf_counter() - t0:.2f} s")

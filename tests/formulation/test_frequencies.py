@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 import scipy.linalg as sla
 
-from conftest import paper_beam
+from tests.helpers import paper_beam
 from varbeam.formulation.system import assemble
 from varbeam.model import BeamModel, ConstantRate, HubSupport, InitialState, PinSupport
 
@@ -29,7 +29,7 @@ def split_families(model: BeamModel) -> tuple[np.ndarray, np.ndarray]:
     system = assemble(model)
     q, v = system.initial_state()
     f = system.forces(0.0, q, v, np.zeros_like(q), jacobian=True)
-    ie = system.layout.elastic
+    ie = system.coordinates["beam.e"]
     K, M = f.dq[ie, ie], f.da[ie, ie]
     n = model.elements
     axial = np.arange(0, 3 * n, 3)

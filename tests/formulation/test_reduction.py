@@ -4,18 +4,17 @@ import numpy as np
 import pytest
 import scipy.linalg as sla
 
-from conftest import paper_beam
-from varbeam.formulation.ffrf_body import beam_forces
+from tests.helpers import paper_beam
 from varbeam.formulation.reduction import craig_bampton_basis, reduce
 from varbeam.formulation.shape_integrals import shape_integrals
 from varbeam.formulation.system import assemble
-from varbeam.model import BeamModel, ConstantRate, InitialState, PinSupport, TipBody
+from varbeam.model import BeamModel, ConstantRate, InitialState, PinSupport, SmoothRamp, TipBody
 
 
 def physical_modes(n: int, length: float, count: int):
     """Lowest cantilever modes of the physical matrices rho A L M~ and EI/L^3 Kb + EA/L Ka."""
     beam = paper_beam()
-    I = shape_integrals(n)
+    I = shape_integrals(n).dense()
     M = beam.mass_per_length * length * I.mass[1:, 1:]
     K = beam.bending_stiffness / length**3 * I.bending + beam.axial_stiffness / length * I.axial
     lam, vec = sla.eigh(K, M)
@@ -28,7 +27,7 @@ def test_basis_does_not_depend_on_the_length():
     its frequency scaled by 1/L^2 (bending) or 1/L (axial); the sort order changes with L
     (bending frequencies rise faster), which is why the basis is built per family."""
     n = 8
-    M = shape_integrals(n).mass[1:, 1:]
+    M = shape_integrals(n).dense().mass[1:, 1:]
     w1, v1 = physical_modes(n, 1.0, 3 * n)
     w2, v2 = physical_modes(n, 0.37, 3 * n)
     basis = craig_bampton_basis(shape_integrals(n), bending_modes=None, axial_modes=None)
@@ -50,7 +49,8 @@ def test_reduced_forces_are_the_projection_of_the_full_ones(rng):
     """e = Phi eta with constant Phi: edot = Phi etadot exactly, so the reduced equations are
     Phi~^T F(Phi eta, Phi etadot, Phi etaddot) for any L, Ldot, Lddot (nothing dropped)."""
     n = 4
-    model = BeamModel(paper_beam(), ConstantRate(1.0, 0.1), elements=n, tip=TipBody(2.0, 0.01, 0.1))
+    length = SmoothRamp(1.3, 0.6, 3.0)  # L, Ldot and Lddot nonzero at t = 1 and 2 s
+    model = BeamModel(paper_beam(), length, elements=n, tip=TipBody(2.0, 0.01, 0.1))
     full = shape_integrals(n)
     basis = craig_bampton_basis(full, bending_modes=2, axial_modes=1, tip_boundary=True)
     sys_f = assemble(model)
@@ -61,12 +61,10 @@ def test_reduced_forces_are_the_projection_of_the_full_ones(rng):
     T[:3, :3] = np.eye(3)
     T[3 : 3 + 3 * n, 3 : 3 + m] = Phi
     T[-1, -1] = 1.0  # phi
-    for length in [(1.3, 0.1, 0.02), (0.6, -0.1, -0.05)]:
+    for t in (1.0, 2.0):
         qr, vr, ar = (rng.normal(size=sys_r.n_coordinates) * s for s in (0.05, 1.0, 1.0))
-        fr = beam_forces(sys_r.operators, sys_r.parameters, sys_r.layout, length, qr, vr, ar, True)
-        ff = beam_forces(
-            sys_f.operators, sys_f.parameters, sys_f.layout, length, T @ qr, T @ vr, T @ ar, True
-        )
+        fr = sys_r.forces(t, qr, vr, ar, jacobian=True)
+        ff = sys_f.forces(t, T @ qr, T @ vr, T @ ar, jacobian=True)
         assert np.allclose(fr.residual, T.T @ ff.residual, rtol=1e-12, atol=1e-9)
         assert np.allclose(fr.da, T.T @ ff.da @ T, rtol=1e-12, atol=1e-12)
         assert np.allclose(fr.dq, T.T @ ff.dq @ T, rtol=1e-10, atol=1e-7)

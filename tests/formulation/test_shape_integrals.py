@@ -9,7 +9,7 @@ from varbeam.formulation.shape_integrals import project, shape_integrals
 
 def test_single_element_matches_textbook_matrices():
     """n = 1, L = 1: the Hermite cantilever element (w, s = dw/dxi at the tip)."""
-    I = shape_integrals(1)
+    I = shape_integrals(1).dense()
     ws = [1, 2]  # w_1, s_1
     Kb = I.bending[np.ix_(ws, ws)]
     assert np.allclose(Kb, [[12.0, -6.0], [-6.0, 4.0]])
@@ -21,7 +21,7 @@ def test_single_element_matches_textbook_matrices():
 
 @pytest.mark.parametrize("n", [1, 3, 8])
 def test_rigid_column_and_moments(n):
-    I = shape_integrals(n)
+    I = shape_integrals(n).dense()
     assert I.mass[0, 0] == pytest.approx(1.0 / 3.0)  # int xi^2
     assert np.allclose(I.mean[:, 0], [0.5, 0.0])
     # w = xi^2 (clamped, exactly representable): int w = 1/3, int xi w = 1/4, int w^2 = 1/5
@@ -46,7 +46,7 @@ def test_by_parts_second_derivative_integrals(n):
     direct element-wise quadrature is exact; the axial part carries the nodal point
     masses that only the integration by parts captures.
     """
-    I = shape_integrals(n)
+    I = shape_integrals(n).dense()
     eta, w = gauss_points(5)
     direct = np.zeros_like(I.mass)
     for i in range(1, n + 1):
@@ -73,13 +73,36 @@ def test_by_parts_second_derivative_integrals(n):
 
 def test_projection_on_identity_is_exact():
     I = shape_integrals(4)
-    P = project(I, np.eye(I.n_coordinates))
+    P = project(I, np.eye(I.n_coordinates)).dense()
+    D = I.dense()
     for name in ("mass", "gyroscopic", "transport", "transport2_rot", "flux", "bending", "axial"):
-        assert np.allclose(getattr(P, name), getattr(I, name), atol=1e-14)
-    assert np.allclose(P.tip, I.tip) and np.allclose(P.mean2, I.mean2)
+        assert np.allclose(getattr(P, name), getattr(D, name), atol=1e-14)
+    assert np.allclose(P.tip, D.tip) and np.allclose(P.mean2, D.mean2)
 
 
-def test_sparse_and_dense_agree():
-    a, b = shape_integrals(50, sparse=True), shape_integrals(50, sparse=False)
-    for name in ("mass", "transport_rot", "flux_rot", "bending"):
-        assert np.allclose(getattr(a, name).toarray(), getattr(b, name))
+def test_band_storage_equals_an_element_by_element_dense_assembly():
+    """The vectorised scatter into band storage against a plain loop over elements."""
+    n = 7
+    D = shape_integrals(n).dense()
+    eta, weight = gauss_points(5)
+    size = 1 + 3 * n
+    mass, flux = np.zeros((size, size)), np.zeros((size, size))
+    for i in range(1, n + 1):
+        N, dN, _ = element_shape(n, i, eta)
+        xi = (i - 1 + eta) / n
+        w = weight / n
+        dofs = element_augmented_dofs(i)
+        keep = dofs >= 0
+        idx = np.ix_(dofs[keep], dofs[keep])
+        mass[idx] += np.einsum("p,pai,paj->ij", w, N, N)[np.ix_(keep, keep)]
+        flux[idx] += np.einsum("p,pai,paj->ij", w * (1 - xi) ** 2, dN, dN)[np.ix_(keep, keep)]
+    assert np.allclose(D.mass, mass, rtol=0, atol=1e-15)
+    assert np.allclose(D.flux, flux, rtol=0, atol=1e-12)
+
+
+def test_storage_grows_linearly_with_the_mesh():
+    """Banded operators: 10,000 elements fit in well under 200 MB (dense: 58 GB)."""
+
+    small, large = shape_integrals(1000), shape_integrals(10000)
+    assert large.nbytes < 200e6
+    assert large.nbytes / small.nbytes == pytest.approx(10.0, rel=0.01)

@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-from conftest import scenario
+from tests.helpers import scenario
 from varbeam.simulation import simulate
 
 

@@ -13,7 +13,7 @@ import numpy as np
 import pytest
 from scipy.signal import find_peaks
 
-from conftest import scenario
+from tests.helpers import scenario
 from varbeam.simulation import simulate
 
 RHO, E, R = 2000.0, 2.0e8, 0.03

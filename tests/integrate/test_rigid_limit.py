@@ -4,9 +4,9 @@ import math
 
 import numpy as np
 import pytest
-from rigid_models import rigid_pendulum
+from tests.integrate.rigid_models import rigid_pendulum
 
-from conftest import scenario
+from tests.helpers import scenario
 from varbeam.simulation import simulate
 
 M_PER_L = 2000.0 * math.pi * 0.03**2

@@ -11,7 +11,7 @@ import numpy as np
 import pytest
 import xarray as xr
 
-from conftest import scenario
+from tests.helpers import scenario
 from varbeam.results.recorder import partial_path
 from varbeam.simulation import resume, simulate
 

@@ -55,6 +55,11 @@ class BandMatrix:
     def half_bandwidth(self) -> int:
         return (self.band.shape[1] - 1) // 2
 
+    @property
+    def nbytes(self) -> int:
+        """Memory held (bytes)."""
+        return self.band.nbytes
+
     @classmethod
     def from_dense(cls, mat: np.ndarray, kb: int | None = None) -> BandMatrix:
         return cls(band_from_dense(mat, kb))
@@ -147,6 +152,11 @@ class AugmentedOperator:
     def shape(self) -> tuple[int, int]:
         m = self.row0.size
         return (m, m)
+
+    @property
+    def nbytes(self) -> int:
+        """Memory held (bytes)."""
+        return self.row0.nbytes + self.col0.nbytes + self.block.nbytes
 
     @classmethod
     def from_dense(cls, mat: np.ndarray, kb: int | None = None) -> AugmentedOperator:

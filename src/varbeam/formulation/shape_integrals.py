@@ -125,6 +125,15 @@ class ShapeIntegrals:
         return self.basis is not None
 
     @property
+    def nbytes(self) -> int:
+        """Memory held by the operators (bytes)."""
+        return sum(
+            getattr(self, f.name).nbytes
+            for f in fields(self)
+            if hasattr(getattr(self, f.name), "nbytes")
+        )
+
+    @property
     def half_bandwidth(self) -> int:
         """Half bandwidth of the elastic blocks (common to all operators)."""
         return self.bending.half_bandwidth

@@ -1,0 +1,176 @@
+"""The assembled equations against an independent derivation and against finite differences.
+
+The components' kernels are the only source of the equations; they are checked here
+against Lagrange's equations derived with sympy (with the momentum flux at the
+root), against finite differences of their own residual, and against the rigid
+limit and the virtual work of a load in closed form.
+"""
+
+import math
+
+import numpy as np
+import pytest
+
+from tests.formulation.lagrange_reference import lagrange_residual_function
+from varbeam.formulation.reduction import craig_bampton_basis, reduce
+from varbeam.formulation.shape_functions import evaluate_fields
+from varbeam.formulation.shape_integrals import shape_integrals
+from varbeam.formulation.system import assemble
+from varbeam.model import (
+    Beam,
+    BeamModel,
+    ConstantRate,
+    HubSupport,
+    RayleighDamping,
+    SmoothRamp,
+    SpinUp,
+    TipBody,
+    TipLoad,
+    TipMass,
+    TrolleySupport,
+)
+
+M_PER_L, EI, EA = 5.655, 127.2, 5.655e5  # Table 1 values, rounded (kg/m, N m^2, N)
+
+
+def _beam(damping=(0.0, 0.0)) -> Beam:
+    # density 1 and area rho A: the section constants come out as above
+    return Beam(1.0, EA / M_PER_L, M_PER_L, EI * M_PER_L / EA, RayleighDamping(*damping))
+
+
+# length profiles and times with L, Ldot, Lddot all nonzero, of both signs
+LENGTHS = [
+    (SmoothRamp(0.9, 1.7, 2.0, 0.0), 0.6),
+    (SmoothRamp(1.8, 0.8, 1.5, 0.1), 1.2),
+    (SmoothRamp(1.2, 1.6, 1.0, 0.0), 0.3),
+]
+
+
+@pytest.mark.parametrize("n", [1, 2, 3])
+@pytest.mark.parametrize("tip_mass", [0.0, 0.8])
+def test_matches_lagrange_equations_with_root_flux(n, tip_mass, rng):
+    """Virtual work with the material acceleration equals Lagrange's equations of the
+    discrete kinetic energy plus the momentum flux at the root (sympy, exact)."""
+    reference = lagrange_residual_function(n, tip_mass=tip_mass > 0)
+    # the reference uses slopes dw/dxi, varbeam dw/deta = (1/n) dw/dxi: q_ref = T q
+    T = np.diag(np.r_[1.0, 1.0, 1.0, np.tile([1.0, 1.0, float(n)], n)])
+    g = (0.3, -9.81)
+    for profile, t in LENGTHS:
+        tip = TipMass(tip_mass) if tip_mass else None
+        system = assemble(BeamModel(_beam(), profile, elements=n, gravity=g, tip=tip))
+        length = profile.evaluate(t)
+        for _ in range(2):
+            q = 0.2 * rng.normal(size=system.n_coordinates)
+            qd, qdd = rng.normal(size=q.size), rng.normal(size=q.size)
+            ours = system.forces(t, q, qd, qdd).residual
+            theirs = T.T @ reference(
+                T @ q, T @ qd, T @ qdd, *length, M_PER_L, EI, EA, g=g, m_tip=tip_mass
+            )
+            assert np.max(np.abs(ours - theirs)) <= 1e-12 * np.max(np.abs(theirs))
+
+
+def _models() -> dict[str, BeamModel]:
+    ramp = SmoothRamp(1.1, 1.4, 2.0, 0.0)
+    trolley = TrolleySupport(SmoothRamp(0.0, 2.0, 4.0), ConstantRate(0.5, 0.1))
+    inertial = TipLoad(ConstantRate(3.0, 1.0), ConstantRate(-2.0, 0.5), ConstantRate(0.4, 0.2))
+    body = TipLoad(ConstantRate(3.0, 1.0), ConstantRate(-2.0, 0.5), None, "body")
+    return {
+        "beam": BeamModel(_beam(), ramp, elements=3),
+        "tip-mass": BeamModel(_beam(), ramp, elements=3, tip=TipMass(0.7)),
+        "tip-body": BeamModel(_beam(), ramp, elements=3, tip=TipBody(0.7, 0.02, 0.15)),
+        "damped": BeamModel(_beam((0.4, 2e-3)), ramp, elements=3),
+        "hub": BeamModel(_beam(), ramp, support=HubSupport(SpinUp(0.2, 3.0, 2.0)), elements=3),
+        "trolley": BeamModel(_beam(), ramp, support=trolley, elements=3, tip=TipMass(0.7)),
+        "load-inertial": BeamModel(
+            _beam(), ramp, elements=3, tip=TipBody(0.7, 0.02, 0.15), tip_load=inertial
+        ),
+        "load-body": BeamModel(_beam(), ramp, elements=3, tip_load=body),
+    }
+
+
+@pytest.mark.parametrize("name", list(_models()))
+@pytest.mark.parametrize("reduced", [False, True], ids=["full", "reduced"])
+def test_tangents_match_finite_differences(name, reduced, rng):
+    model = _models()[name]
+    if reduced:
+        full = shape_integrals(model.elements)
+        basis = craig_bampton_basis(full, 2, 1, tip_boundary=model.tip is not None)
+        system = assemble(model, reduce(full, basis), label="cms")
+    else:
+        system = assemble(model)
+    nq = system.n_coordinates
+    q = 0.3 * rng.normal(size=nq)
+    v, a = rng.normal(size=nq), rng.normal(size=nq)
+    t = 0.7
+    f = system.forces(t, q, v, a, jacobian=True)
+    states = {"q": q, "v": v, "a": a}
+    for which, jac in (("q", f.dq), ("v", f.dv), ("a", f.da)):
+        fd = np.zeros_like(jac)
+        for k in range(nq):
+            h = 1e-6 * max(1.0, abs(states[which][k]))
+            plus = {key: val.copy() for key, val in states.items()}
+            minus = {key: val.copy() for key, val in states.items()}
+            plus[which][k] += h
+            minus[which][k] -= h
+            fd[:, k] = (system.forces(t, **plus).residual - system.forces(t, **minus).residual) / (
+                2 * h
+            )
+        # central differences: truncation O(h^2) plus round-off ~1e-16 |F| / h
+        scale = np.max(np.abs(f.residual)) * 1e-16 / 1e-6 + 1e-9 * np.max(np.abs(jac))
+        assert np.max(np.abs(jac - fd)) < 50 * scale, which
+    assert np.allclose(f.da, f.da.T, atol=1e-13 * np.abs(f.da).max())
+    assert np.all(np.linalg.eigvalsh(f.da) > 0)
+    mass_only = system.forces(t, q, v, a, jacobian="mass")
+    assert np.array_equal(mass_only.da, f.da)
+
+
+@pytest.mark.parametrize("tip_mass", [0.0, 1.5])
+def test_rigid_limit_of_the_angle_equation(tip_mass):
+    """e = 0: theta row is dH/dt - torque about the pin, H = (mL^3/3 + m_t L^2) thetadot."""
+    L, Ld = 1.1, 0.1
+    tip = TipMass(tip_mass) if tip_mass else None
+    system = assemble(
+        BeamModel(_beam(), ConstantRate(L, Ld), elements=4, gravity=(0.0, -9.81), tip=tip)
+    )
+    ith = system.coordinates.index("frame.theta")
+    q, v, a = (np.zeros(system.n_coordinates) for _ in range(3))
+    q[ith], v[ith], a[ith] = -0.7, 0.4, 1.3
+    res = system.forces(0.0, q, v, a).residual
+    m, g = M_PER_L, 9.81
+    dH = (m * L**3 / 3 + tip_mass * L**2) * a[ith] + (m * L**2 + 2 * tip_mass * L) * Ld * v[ith]
+    torque = -(m * L * L / 2 + tip_mass * L) * g * math.cos(q[ith])
+    assert res[ith] == pytest.approx(dH - torque, rel=1e-13)
+
+
+@pytest.mark.parametrize("frame", ["inertial", "body"])
+def test_tip_load_is_minus_its_virtual_work(frame, rng):
+    """The load's share of F is -dW/dq with W = F . r_tip + M (theta + w_xi(1)/L), the
+    tip position and slope taken from the shape functions (finite differences)."""
+    n, L, t = 3, 1.3 + 0.2 * 0.5, 0.5
+    F, M = np.array([3.0, -2.0]), 0.4
+    load = TipLoad(ConstantRate(F[0], 0.0), ConstantRate(F[1], 0.0), ConstantRate(M, 0.0), frame)
+    length = ConstantRate(1.3, 0.2)
+    plain = assemble(BeamModel(_beam(), length, elements=n, gravity=(0.0, 0.0)))
+    loaded = assemble(BeamModel(_beam(), length, elements=n, gravity=(0.0, 0.0), tip_load=load))
+    q = 0.1 * rng.normal(size=plain.n_coordinates)
+    v, a = rng.normal(size=q.size), rng.normal(size=q.size)
+    share = loaded.forces(t, q, v, a).residual - plain.forces(t, q, v, a).residual
+    q_frozen = q.copy()
+
+    def work(qq):
+        fields = evaluate_fields(qq[3:], n, np.array([1.0]))
+        th = qq[2]
+        A = np.array([[math.cos(th), -math.sin(th)], [math.sin(th), math.cos(th)]])
+        ub = np.array([L + fields["u"][0], fields["w"][0]])
+        # a body-frame force turns with the frame: its virtual work holds theta fixed
+        force = F if frame == "inertial" else A_frozen @ F
+        return force @ (qq[:2] + A @ ub) + M * (th + fields["dw"][0] / L)
+
+    th0 = q_frozen[2]
+    A_frozen = np.array([[math.cos(th0), -math.sin(th0)], [math.sin(th0), math.cos(th0)]])
+    grad = np.zeros(q.size)
+    for k in range(q.size):
+        dq = np.zeros(q.size)
+        dq[k] = 1e-6
+        grad[k] = (work(q + dq) - work(q - dq)) / 2e-6
+    assert np.max(np.abs(share + grad)) < 1e-8 * max(1.0, np.abs(grad).max())
