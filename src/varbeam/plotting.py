@@ -51,7 +51,8 @@ def plot_shapes(result: SimulationResult, path: str | Path, title: str | None = 
         label = f"t = {t:g} s (L = {length:.3g} m)"
         ax.plot(ds["shape_x"].values[k], ds["shape_y"].values[k], color=color, lw=2, label=label)
         axw.plot(xi * length, 1e3 * ds["shape_w"].values[k], color=color, lw=1.8, label=label)
-    ax.plot([0.0], [0.0], "ko", ms=5)
+        # the support at the root (a trolley moves it)
+        ax.plot(ds["shape_x"].values[k, :1], ds["shape_y"].values[k, :1], "ko", ms=5)
     ax.set_aspect("equal", adjustable="datalim")
     ax.set_xlabel("X (m)")
     ax.set_ylabel("Y (m)")

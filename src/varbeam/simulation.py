@@ -141,6 +141,11 @@ def preflight(scenario: Scenario, model: BeamModel) -> tuple[float, str | None, 
         not ask to stop there, or the fixed step cannot resolve the slowest motion.
     """
     warnings_: list[str] = []
+    if scenario.solver.backend == "reference":
+        warnings_.append(
+            "solver.backend = 'reference' no longer selects a second implementation: the "
+            "equations have one (compiled) source; set NUMBA_DISABLE_JIT=1 to interpret it"
+        )
     t_end = scenario.solver.t_end
     t_min = model.length_limit_time(t_end)
     t_run = t_end if t_min is None else t_min

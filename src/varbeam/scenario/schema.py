@@ -30,13 +30,16 @@ from ..model import (
     SpinUp,
     Tabulated,
     TipBody,
+    TipLoad,
     TipMass,
+    TrolleySupport,
 )
 
 __all__ = ["MAX_ELEMENTS", "Scenario"]
 
-# The shape integrals are dense matrices: memory grows as n^2 (1.4 GB at n = 1000).
-MAX_ELEMENTS = 1000
+# The operators are banded (memory and build time linear in n: 25 MB and 0.3 s at 10,000
+# elements); the bound keeps a typo from asking for gigabytes of states.
+MAX_ELEMENTS = 20000
 
 Positive = Annotated[float, Field(gt=0.0)]
 NonNegative = Annotated[float, Field(ge=0.0)]
@@ -186,19 +189,84 @@ class AngleProfileSection(Section):
         return Tabulated(tuple(self.times), tuple(self.angles))
 
 
-class SupportSection(Section):
-    """[support]: pin (theta free) or hub (theta prescribed by [support.angle])."""
+class MotionProfileSection(Section):
+    """A prescribed scalar f(t): a trolley coordinate (m) or a load (N, N m)."""
 
-    kind: Literal["pin", "hub"] = "pin"
+    kind: Literal["constant", "constant_rate", "smooth_ramp", "table"] = "constant"
+    value: float | None = Field(None, description="constant value (constant)")
+    initial: float = Field(0.0, description="f(0) (constant_rate, smooth_ramp)")
+    rate: float | None = Field(None, description="df/dt per second (constant_rate)")
+    target: float | None = Field(None, description="value after the ramp (smooth_ramp)")
+    duration: Positive | None = Field(None, description="ramp duration, s, > 0")
+    start: NonNegative = Field(0.0, description="ramp start time, s, >= 0")
+    times: list[float] | None = Field(None, description="table times, s, increasing, from 0")
+    values: list[float] | None = Field(None, description="table values")
+
+    def _check(self, p: str) -> None:
+        if self.kind == "constant":
+            self._only(self.kind, {"value"}, p)
+            if self.value is None:
+                raise ValueError(f"{p}.value is required with kind = 'constant'")
+        elif self.kind == "constant_rate":
+            self._only(self.kind, {"initial", "rate"}, p)
+            if self.rate is None:
+                raise ValueError(f"{p}.rate is required with kind = 'constant_rate'")
+        elif self.kind == "smooth_ramp":
+            self._only(self.kind, {"initial", "target", "duration", "start"}, p)
+            if self.target is None or self.duration is None:
+                raise ValueError(f"{p} needs target and duration with kind = 'smooth_ramp'")
+        else:
+            self._only(self.kind, {"times", "values"}, p)
+            _check_table(self.times, self.values, p, "values")
+
+    def to_profile(self) -> Profile:
+        if self.kind == "constant":
+            return ConstantRate(float(self.value), 0.0)
+        if self.kind == "constant_rate":
+            return ConstantRate(self.initial, float(self.rate))
+        if self.kind == "smooth_ramp":
+            return SmoothRamp(self.initial, float(self.target), float(self.duration), self.start)
+        return Tabulated(tuple(self.times), tuple(self.values))
+
+    def t_last(self) -> float | None:
+        """End of a table (s), None for the other kinds."""
+        return self.times[-1] if self.kind == "table" else None
+
+
+class SupportSection(Section):
+    """[support]: pin (theta free), hub (theta by [support.angle]) or trolley (the pin,
+    or with [support.angle] a hub, moving along [support.x] and [support.y])."""
+
+    kind: Literal["pin", "hub", "trolley"] = "pin"
     angle: AngleProfileSection | None = None
+    x: MotionProfileSection | None = None
+    y: MotionProfileSection | None = None
 
     @model_validator(mode="after")
     def _kind(self) -> SupportSection:
         if self.kind == "hub" and self.angle is None:
             raise ValueError("support.kind = 'hub' needs a [support.angle] table")
         if self.kind == "pin" and self.angle is not None:
-            raise ValueError("support.angle is only used with support.kind = 'hub'")
+            raise ValueError("support.angle is not used with support.kind = 'pin'")
+        if self.kind == "trolley":
+            if self.x is None or self.y is None:
+                raise ValueError("support.kind = 'trolley' needs [support.x] and [support.y]")
+            self.x._check("support.x")
+            self.y._check("support.y")
+        elif self.x is not None or self.y is not None:
+            raise ValueError("support.x and support.y are only used with kind = 'trolley'")
         return self
+
+    def prescribes_theta(self) -> bool:
+        return self.angle is not None
+
+    def to_support(self):
+        if self.kind == "hub":
+            return HubSupport(self.angle.to_profile())
+        if self.kind == "trolley":
+            angle = self.angle.to_profile() if self.angle is not None else None
+            return TrolleySupport(self.x.to_profile(), self.y.to_profile(), angle)
+        return PinSupport()
 
 
 class InitialSection(Section):
@@ -211,7 +279,7 @@ class InitialSection(Section):
 class MeshSection(Section):
     """[mesh]: number of equal elements."""
 
-    elements: int = Field(5, ge=1, le=MAX_ELEMENTS, description="element count, 1..1000")
+    elements: int = Field(5, ge=1, le=MAX_ELEMENTS, description="element count, 1..20000")
 
 
 class LoadsSection(Section):
@@ -234,6 +302,33 @@ class TipBodySection(Section):
     offset: NonNegative = Field(description="tip pin to centre of mass, m, >= 0")
     angle: float = Field(-math.pi / 2, description="initial angle of pin-to-centre line, rad")
     angular_velocity: float = Field(0.0, description="initial angular velocity, rad/s")
+
+
+class TipLoadSection(Section):
+    """[tip_load]: a force (N) and a torque (N m) at the tip, functions of time."""
+
+    frame: Literal["inertial", "body"] = Field(
+        "inertial", description="frame of the force components"
+    )
+    force_x: MotionProfileSection | None = None
+    force_y: MotionProfileSection | None = None
+    torque: MotionProfileSection | None = None
+
+    @model_validator(mode="after")
+    def _profiles(self) -> TipLoadSection:
+        given = [(n, getattr(self, n)) for n in ("force_x", "force_y", "torque")]
+        if all(p is None for _, p in given):
+            raise ValueError("tip_load needs at least one of force_x, force_y, torque")
+        for name, profile in given:
+            if profile is not None:
+                profile._check(f"tip_load.{name}")
+        return self
+
+    def to_load(self) -> TipLoad:
+        def make(p: MotionProfileSection | None):
+            return None if p is None else p.to_profile()
+
+        return TipLoad(make(self.force_x), make(self.force_y), make(self.torque), self.frame)
 
 
 class ReductionSection(Section):
@@ -274,7 +369,11 @@ class SolverSection(Section):
     atol: Positive = Field(1e-6, description="absolute tolerance, m or rad")
     max_step: Positive = Field(0.05, description="largest step, s")
     newton_tol: Positive = Field(1e-10, description="Newton increment tolerance")
-    backend: Literal["compiled", "reference"] = "compiled"
+    backend: Literal["compiled", "reference"] = Field(
+        "compiled",
+        description="kept for 0.1 files: there is one kernel source (NUMBA_DISABLE_JIT=1 "
+        "interprets it)",
+    )
 
     @model_validator(mode="after")
     def _used(self) -> SolverSection:
@@ -313,6 +412,7 @@ class Scenario(Section):
     mesh: MeshSection = Field(default_factory=MeshSection)
     loads: LoadsSection = Field(default_factory=LoadsSection)
     tip_body: TipBodySection | None = None
+    tip_load: TipLoadSection | None = None
     reduction: ReductionSection = Field(default_factory=ReductionSection)
     solver: SolverSection = Field(default_factory=SolverSection)
     output: OutputSection = Field(default_factory=OutputSection)
@@ -336,12 +436,24 @@ class Scenario(Section):
                 )
         elif self.beam.length is None:
             raise ValueError("beam.length is required (initial length L0, m, > 0)")
+        tables = {}
         angle = self.support.angle
-        if angle is not None and angle.kind == "table" and angle.times[-1] < s.t_end:
-            raise ValueError(
-                f"support.angle.times ends at {angle.times[-1]} s, "
-                f"before solver.t_end = {s.t_end} s"
-            )
+        if angle is not None and angle.kind == "table":
+            tables["support.angle"] = angle.times[-1]
+        for name in ("x", "y"):
+            section = getattr(self.support, name)
+            if section is not None and section.t_last() is not None:
+                tables[f"support.{name}"] = section.t_last()
+        if self.tip_load is not None:
+            for name in ("force_x", "force_y", "torque"):
+                section = getattr(self.tip_load, name)
+                if section is not None and section.t_last() is not None:
+                    tables[f"tip_load.{name}"] = section.t_last()
+        for key, t_last in tables.items():
+            if t_last < s.t_end:
+                raise ValueError(
+                    f"{key}.times ends at {t_last} s, before solver.t_end = {s.t_end} s"
+                )
         if s.step >= s.t_end:
             raise ValueError(f"solver.step must be < solver.t_end = {s.t_end} s, got {s.step}")
         if o.interval > s.t_end:
@@ -351,9 +463,9 @@ class Scenario(Section):
                 raise ValueError(f"output.snapshots: {t} s is outside [0, {s.t_end}] s")
         if len(set(o.snapshots)) != len(o.snapshots):
             raise ValueError("output.snapshots: a time appears more than once")
-        if self.support.kind == "hub" and (self.initial.theta or self.initial.theta_rate):
+        if self.support.prescribes_theta() and (self.initial.theta or self.initial.theta_rate):
             raise ValueError(
-                "initial.theta and initial.theta_rate are not used with support.kind = 'hub' "
+                "initial.theta and initial.theta_rate are not used with a [support.angle] "
                 "(the hub prescribes theta: set support.angle.initial)"
             )
         if self.tip_body is not None and self.loads.tip_mass > 0.0:
@@ -374,11 +486,7 @@ class Scenario(Section):
 
     def to_model(self) -> BeamModel:
         """The physical model this scenario describes."""
-        support = (
-            HubSupport(self.support.angle.to_profile())
-            if self.support.kind == "hub"
-            else PinSupport()
-        )
+        support = self.support.to_support()
         tip = None
         if self.tip_body is not None:
             tb = self.tip_body
@@ -394,6 +502,7 @@ class Scenario(Section):
             tip=tip,
             initial=InitialState(self.initial.theta, self.initial.theta_rate),
             min_length=self.length_profile.min_length,
+            tip_load=self.tip_load.to_load() if self.tip_load is not None else None,
         )
 
     def to_toml(self) -> str:
