@@ -106,3 +106,100 @@ def test_compare_writes_table_and_overlay(tmp_path):
     assert "| cms-2-0 | 5 |" in res.stdout and "| full | 18 |" in res.stdout
     names = sorted(p.name for p in tmp_path.iterdir() if "_compare" in p.name)
     assert names == [f"reverse-spaghetti_compare.{x}" for x in ("csv", "md", "png")]
+
+
+def _short(tmp_path, base="spaghetti", name="short.toml", **replace):
+    """A built-in scenario as a file with some of its lines replaced."""
+    text = invoke("show", base).stdout.replace("t_end = 5.0", "t_end = 1.0")
+    text = text.replace("snapshots = [0.0, 1.0, 2.0, 3.0, 4.0, 5.0]", "snapshots = [0.0, 1.0]")
+    for old, new in replace.items():
+        assert old in text, old
+        text = text.replace(old, new)
+    path = tmp_path / name
+    path.write_text(text)
+    return path
+
+
+HUB = """name = "hub"
+[beam]
+length = 1.0
+density = 2000.0
+youngs_modulus = 2.0e8
+radius = 0.03
+[length_profile]
+rate = 0.0
+[support]
+kind = "hub"
+[support.angle]
+kind = "spin_up"
+final_rate = 3.0
+duration = 1.0
+[solver]
+t_end = 1.0
+"""
+
+
+def test_help_shows_flags_as_flags():
+    for args in (["--help"], ["run", "--help"], ["validate", "--help"], ["compare", "--help"]):
+        res = invoke(*args)
+        assert res.exit_code == 0 and "--help" in res.output
+        assert "<bool>" not in res.output, args
+
+
+def test_warnings_are_clean_lines_and_output_starts_at_once(tmp_path):
+    """A step that does not resolve the first bending mode: one 'warning:' line, no source."""
+    sc = _short(tmp_path, **{"step = 1.0e-3": "step = 0.1"})
+    res = invoke("run", sc)
+    assert res.exit_code == 0, res.output
+    lines = res.stderr.splitlines()
+    assert lines[0].strip(), "the output starts with a blank line"
+    warned = [ln for ln in lines if ln.startswith("warning:")]
+    assert len(warned) == 1 and "does not resolve the first bending mode" in warned[0]
+    assert ".py" not in res.stderr and "warnings.warn" not in res.stderr
+
+
+def test_hub_summary_shows_deflection_and_torque(tmp_path):
+    sc = tmp_path / "hub.toml"
+    sc.write_text(HUB)
+    res = invoke("run", sc)
+    assert res.exit_code == 0, res.output
+    assert "tip w =" in res.stderr and "max |hub torque| =" in res.stderr
+    assert "tip X" not in res.stderr and "theta =" not in res.stderr
+
+
+def test_radau_summary_has_no_newton_count(tmp_path):
+    """SciPy's Radau does not report Newton iterations: no '0 Newton iterations'."""
+    sc = _short(
+        tmp_path,
+        **{"step = 1.0e-3": 'method = "radau"', "t_end = 1.0": "t_end = 0.05"},
+        **{"snapshots = [0.0, 1.0]": "snapshots = []"},
+    )
+    res = invoke("run", sc)
+    assert res.exit_code == 0, res.output
+    assert "steps, integration" in res.stderr and "Newton" not in res.stderr
+
+
+def test_divergence_message_gives_a_step_only_when_known():
+    from types import SimpleNamespace
+
+    from varbeam.formulation.system import assemble
+    from varbeam.integrate import StopIntegration
+    from varbeam.model import Beam, BeamModel, ConstantRate
+    from varbeam.simulation import DivergenceGuard
+
+    system = assemble(BeamModel(Beam.circular(0.03, 2000.0, 2.0e8), ConstantRate(1.0, 0.0)))
+    guard = DivergenceGuard(system, 1.0)
+    q, v = system.initial_state()
+    v = v.copy()
+    v[2] = 1e6  # an absurd rotation rate
+    for extra, expected in (
+        ({"t_previous": 0.49}, "(step 0.01 s)"),  # Radau: no _last_h, a previous time
+        ({"_last_h": 0.002}, "(step 0.002 s)"),
+        ({}, None),
+    ):
+        stepper = SimpleNamespace(t=0.5, q=q, v=v, **extra)
+        with pytest.raises(StopIntegration) as info:
+            guard.after_chunk(stepper, None, None)
+        message = str(info.value)
+        assert "step 0 s" not in message
+        assert (expected in message) if expected else "(step" not in message

@@ -6,11 +6,33 @@ commands, so that ``varbeam --help`` and input errors answer at once.
 
 from __future__ import annotations
 
+import contextlib
 import sys
+import warnings
 from pathlib import Path
 from typing import Annotated
 
 import typer
+from typer.core import TyperCommand, TyperGroup
+
+
+class _FlagHelp:
+    """Show ``--help`` as a plain flag (typer labels every flag ``<bool>`` otherwise)."""
+
+    def get_help_option(self, ctx):
+        option = super().get_help_option(ctx)
+        if option is not None:
+            option.metavar = ""
+        return option
+
+
+class _Group(_FlagHelp, TyperGroup):
+    pass
+
+
+class _Command(_FlagHelp, TyperCommand):
+    pass
+
 
 app = typer.Typer(
     name="varbeam",
@@ -18,6 +40,7 @@ app = typer.Typer(
     no_args_is_help=True,
     add_completion=False,
     pretty_exceptions_enable=False,
+    cls=_Group,
 )
 
 EXIT_INPUT = 2
@@ -32,7 +55,8 @@ PlotOption = Annotated[
 FlushOption = Annotated[
     float, typer.Option("--flush-every", help="rewrite OUTPUT.partial every S wall seconds")
 ]
-DebugOption = Annotated[bool, typer.Option("--debug", help="show tracebacks")]
+# metavar "": a flag takes no value (typer would show "<bool>")
+DebugOption = Annotated[bool, typer.Option("--debug", help="show tracebacks", metavar="")]
 
 
 def _stderr():
@@ -105,8 +129,15 @@ def _located(exc: Exception, source: str) -> str:
 
 
 def _with_progress(label: str, t_end: float, work):
-    """Run ``work(progress_callback)`` under a progress bar on stderr."""
+    """Run ``work(progress_callback)`` under a progress bar on stderr (on a terminal).
+
+    Elsewhere (a pipe, a log file) there is no bar: a transient bar would leave an
+    empty first line behind.
+    """
     from rich.progress import BarColumn, Progress, TextColumn, TimeElapsedColumn
+
+    if not _stderr().is_terminal:
+        return work(None)
 
     columns = (
         TextColumn("[bold]{task.description}"),
@@ -119,32 +150,71 @@ def _with_progress(label: str, t_end: float, work):
         return work(lambda t: bar.update(task, completed=t))
 
 
+@contextlib.contextmanager
+def _plain_warnings():
+    """Print each warning raised inside as one line ``warning: ...`` (once per message).
+
+    Python's own format adds the source file and the code line, which mean nothing
+    to a user of the command line.
+    """
+    shown: set[str] = set()
+
+    def show(message, category, filename, lineno, file=None, line=None):
+        text = str(message)
+        if text not in shown:
+            shown.add(text)
+            _say("[yellow]warning:[/]", text)
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("always", UserWarning)
+        warnings.showwarning = show
+        yield
+
+
 def _summary(result) -> None:
+    import json
+
     import numpy as np
     from rich.markup import escape
 
     ds = result.dataset
     con = _stderr()
+    method = json.loads(ds.attrs.get("integrator_settings", "{}")).get("method", "")
+    # Radau (SciPy) does its own Newton iterations and does not report them
+    newton = (
+        "" if method.startswith("radau") else f"{ds.attrs['newton_iterations']} Newton iterations, "
+    )
     con.print(
         f"[bold]{escape(str(ds.attrs.get('scenario_name', '')))}[/] ({ds.attrs['model']}, "
         f"{ds.attrs['degrees_of_freedom']} coordinates): {ds.attrs['steps']} steps, "
-        f"{ds.attrs['newton_iterations']} Newton iterations, "
-        f"integration {ds.attrs['integration_wall_time_s']:.3f} s",
+        f"{newton}integration {ds.attrs['integration_wall_time_s']:.3f} s",
         highlight=False,
         soft_wrap=True,
     )
     t = ds["time"].values
+    hub = "hub_torque" in ds
     marks = [s for s in np.arange(1.0, t[-1] + 1e-9, 1.0)] if t.size else []
+    previous = 0
     for s in marks:
         k = int(np.argmin(np.abs(t - s)))
-        con.print(
-            f"  t = {t[k]:5.2f} s  tip X = {ds['tip_x'].values[k]: .6f} m  "
-            f"theta = {ds['theta'].values[k]: .6f} rad  L = {ds['length'].values[k]:.4f} m",
-            highlight=False,
-        )
+        if hub:
+            # theta is prescribed (tip X follows from it): show the deflection in the hub
+            # frame and the largest torque since the previous line
+            torque = float(np.max(np.abs(ds["hub_torque"].values[previous : k + 1])))
+            line = (
+                f"  t = {t[k]:5.2f} s  tip w = {ds['tip_w'].values[k]: .6f} m  "
+                f"max |hub torque| = {torque:.6g} N m  L = {ds['length'].values[k]:.4f} m"
+            )
+            previous = k
+        else:
+            line = (
+                f"  t = {t[k]:5.2f} s  tip X = {ds['tip_x'].values[k]: .6f} m  "
+                f"theta = {ds['theta'].values[k]: .6f} rad  L = {ds['length'].values[k]:.4f} m"
+            )
+        con.print(line, highlight=False)
 
 
-@app.command()
+@app.command(cls=_Command)
 def run(
     scenario: ScenarioArg,
     output: Annotated[Path | None, typer.Option("--output", "-o", help="write NetCDF here")] = None,
@@ -164,25 +234,26 @@ def run(
     from .scenario import ScenarioError
     from .simulation import simulate
 
-    try:
-        if flush_every <= 0.0:
-            raise ValueError(f"--flush-every must be > 0 s, got {flush_every}")
-        sc = _load(scenario, modes)
-        check_destinations(output, csv, plot)
-        result = _with_progress(
-            sc.name or "run",
-            sc.solver.t_end,
-            lambda progress: simulate(
-                sc,
-                progress,
-                output=output,
-                checkpoint_every=checkpoint_every,
-                flush_every=flush_every,
-            ),
-        )
-    except (ScenarioError, ValueError, OSError) as exc:
-        _fail(_located(exc, scenario), debug)
-    _finish(result, output, csv, plot, sc.name or "run")
+    with _plain_warnings():
+        try:
+            if flush_every <= 0.0:
+                raise ValueError(f"--flush-every must be > 0 s, got {flush_every}")
+            sc = _load(scenario, modes)
+            check_destinations(output, csv, plot)
+            result = _with_progress(
+                sc.name or "run",
+                sc.solver.t_end,
+                lambda progress: simulate(
+                    sc,
+                    progress,
+                    output=output,
+                    checkpoint_every=checkpoint_every,
+                    flush_every=flush_every,
+                ),
+            )
+        except (ScenarioError, ValueError, OSError) as exc:
+            _fail(_located(exc, scenario), debug)
+        _finish(result, output, csv, plot, sc.name or "run")
 
 
 def _finish(result, output: Path | None, csv: Path | None, plot: Path | None, name: str) -> None:
@@ -203,7 +274,7 @@ def _finish(result, output: Path | None, csv: Path | None, plot: Path | None, na
         raise typer.Exit(EXIT_INCOMPLETE)
 
 
-@app.command()
+@app.command(cls=_Command)
 def resume(
     output: Annotated[Path, typer.Argument(help="the run's output file RUN.nc")],
     csv: CsvOption = None,
@@ -216,18 +287,20 @@ def resume(
     from .scenario import ScenarioError, parse_scenario
     from .simulation import resume as resume_run
 
-    try:
-        check_destinations(None, csv, plot)
-        t_end = parse_scenario(load_checkpoint(output).scenario_toml).solver.t_end
-        result = _with_progress(
-            output.name, t_end, lambda progress: resume_run(output, progress, flush_every)
-        )
-    except (ScenarioError, ValueError, OSError) as exc:
-        _fail(str(exc), debug)
-    _finish(result, output, csv, plot, str(result.dataset.attrs.get("scenario_name") or "run"))
+    with _plain_warnings():
+        try:
+            check_destinations(None, csv, plot)
+            t_end = parse_scenario(load_checkpoint(output).scenario_toml).solver.t_end
+            result = _with_progress(
+                output.name, t_end, lambda progress: resume_run(output, progress, flush_every)
+            )
+        except (ScenarioError, ValueError, OSError) as exc:
+            _fail(str(exc), debug)
+        name = str(result.dataset.attrs.get("scenario_name") or "run")
+        _finish(result, output, csv, plot, name)
 
 
-@app.command()
+@app.command(cls=_Command)
 def scenarios() -> None:
     """List the built-in scenarios."""
     from .scenario import builtin_names, load_scenario
@@ -237,7 +310,7 @@ def scenarios() -> None:
         typer.echo(f"{name:24s} {sc.description}")
 
 
-@app.command()
+@app.command(cls=_Command)
 def show(name: Annotated[str, typer.Argument(help="built-in scenario name")]) -> None:
     """Print a built-in scenario's TOML (a starting point for your own file)."""
     from .scenario import ScenarioError, builtin_text
@@ -248,7 +321,7 @@ def show(name: Annotated[str, typer.Argument(help="built-in scenario name")]) ->
         _fail(str(exc))
 
 
-@app.command()
+@app.command(cls=_Command)
 def validate(scenario: ScenarioArg, debug: DebugOption = False) -> None:
     """Check a scenario without running it."""
     from .scenario import ScenarioError
@@ -272,7 +345,7 @@ def validate(scenario: ScenarioArg, debug: DebugOption = False) -> None:
     )
 
 
-@app.command()
+@app.command(cls=_Command)
 def compare(
     scenario: ScenarioArg,
     modes: Annotated[

@@ -299,7 +299,7 @@ class DivergenceGuard:
         stretch = float(np.max(np.abs(e))) if e.size else 0.0
         if np.isfinite(speed) and speed <= speed_limit and stretch <= length:
             return
-        h = getattr(stepper, "_last_h", None) or 0.0
+        h = _last_step(stepper)
         hint = (
             "a hub spinning this beam too fast (the linear FFRF beam has no geometric stiffening)"
             if isinstance(model.support, HubSupport)
@@ -313,9 +313,21 @@ class DivergenceGuard:
             "the energy scale of the problem"
         )
         raise StopIntegration(
-            f"the run is diverging at t = {stepper.t:.6g} s (step {h:.3g} s): {what}; "
+            f"the run is diverging at t = {stepper.t:.6g} s"
+            + (f" (step {h:.3g} s)" if h else "")
+            + f": {what}; "
             f"likely cause: {hint}"
         )
+
+
+def _last_step(stepper: Stepper) -> float | None:
+    """Size (s) of the stepper's last accepted step, or None when it is not known."""
+    h = getattr(stepper, "_last_h", None)
+    if not h:
+        # steppers that choose their own steps (Radau) keep the previous time instead
+        previous = getattr(stepper, "t_previous", None)
+        h = stepper.t - previous if previous is not None else None
+    return float(h) if h and h > 0.0 else None
 
 
 NEWTON_HINT = (
