@@ -203,3 +203,88 @@ def test_divergence_message_gives_a_step_only_when_known():
         message = str(info.value)
         assert "step 0 s" not in message
         assert (expected in message) if expected else "(step" not in message
+
+
+# /proc accepts no new files, even from root (for whom os.access says yes to everything);
+# a path under a regular file cannot be created at all
+@pytest.mark.parametrize(
+    "args, path",
+    [
+        (("run", "spaghetti-cms", "--csv", "/proc/varbeam.csv"), "/proc/varbeam.csv"),
+        (("run", "spaghetti-cms", "--plot", "/proc"), "/proc"),
+        (("run", "spaghetti-cms", "--output", "/proc/varbeam.nc"), "/proc/varbeam.nc"),
+        (("run", "spaghetti-cms", "--csv", "afile/run.csv"), "afile/run.csv"),
+        (("run", "spaghetti-cms", "--plot", "afile/figs"), "afile/figs"),
+        (("compare", "spaghetti", "--output-dir", "/proc/cmp"), "/proc/cmp"),
+        (("compare", "spaghetti", "--output-dir", "afile/cmp"), "afile/cmp"),
+    ],
+)
+def test_unwritable_destinations_are_refused_before_the_run(args, path, tmp_path, monkeypatch):
+    monkeypatch.chdir(tmp_path)
+    (tmp_path / "afile").write_text("a regular file")
+    res = invoke(*args)
+    assert res.exit_code == 2, res.output
+    err = res.stderr.strip()
+    assert err.count("\n") == 0 and err.startswith("error:"), err
+    option = args[2]
+    assert f"{option}: cannot write '{path}'" in err and ".tmp" not in err
+    assert "Traceback" not in res.output and "steps" not in res.output  # nothing ran
+
+
+def test_resume_checks_its_destinations_before_the_run(tmp_path):
+    from conftest import scenario
+    from varbeam.results.recorder import partial_path
+    from varbeam.simulation import simulate
+
+    def crash(t):
+        if t > 0.3:
+            raise RuntimeError("simulated crash")
+
+    out = tmp_path / "run.nc"
+    with pytest.raises(RuntimeError):
+        sc = scenario("spaghetti-cms", solver={"t_end": 1.0})
+        simulate(sc, crash, output=out, checkpoint_every=0.2, flush_every=1e-6)
+    assert partial_path(out).exists()
+    res = invoke("resume", out, "--csv", "/proc/varbeam.csv")
+    assert res.exit_code == 2 and "--csv: cannot write '/proc/varbeam.csv'" in res.stderr
+    assert partial_path(out).exists() and not out.exists()  # nothing was run
+
+
+def test_writable_directory_uses_os_access(tmp_path, monkeypatch):
+    """Without root, os.access answers for permissions; simulate a read-only directory."""
+    import os
+
+    from varbeam.cli import check_destinations, writable_directory
+
+    real = os.access
+    monkeypatch.setattr(
+        os, "access", lambda p, mode, **kw: False if mode & os.W_OK else real(p, mode, **kw)
+    )
+    with pytest.raises(ValueError, match=r"--csv: cannot write '.*x\.csv': permission denied"):
+        check_destinations(csv=tmp_path / "x.csv")
+    with pytest.raises(ValueError, match=r"--plot: cannot write '.*figs': permission denied"):
+        check_destinations(plot=tmp_path / "figs")
+    with pytest.raises(ValueError, match=r"--output-dir: cannot write"):
+        writable_directory("--output-dir", tmp_path)
+    monkeypatch.setattr(os, "access", real)
+    check_destinations(tmp_path / "a" / "run.nc", tmp_path / "b" / "run.csv", tmp_path / "c")
+    assert {"a", "b", "c"} <= {p.name for p in tmp_path.iterdir()}
+    assert not [p for p in tmp_path.rglob("*") if "probe" in p.name]  # no probe file left
+
+
+def test_atomic_writer_names_the_users_path(tmp_path):
+    from pathlib import Path
+
+    from varbeam.results.result import _atomic_write
+
+    with pytest.raises(OSError) as info:
+        _atomic_write(Path("/proc/varbeam.csv"), lambda tmp: None)
+    assert "'/proc/varbeam.csv'" in str(info.value) and ".tmp" not in str(info.value)
+
+    def fails(tmp):
+        raise OSError(f"Unable to create file (name = '{tmp}', errno = 13)")
+
+    with pytest.raises(OSError) as info:
+        _atomic_write(tmp_path / "run.nc", fails)
+    assert str(tmp_path / "run.nc") in str(info.value) and ".tmp" not in str(info.value)
+    assert list(tmp_path.iterdir()) == []

@@ -80,26 +80,60 @@ def _fail(message: str, debug: bool = False) -> None:
     raise typer.Exit(EXIT_INPUT)
 
 
+def writable_directory(option: str, directory: Path, target: Path | None = None) -> None:
+    """Create ``directory`` if missing and refuse it unless files can be created in it.
+
+    ``os.access`` answers for ordinary permissions; a probe file catches what it
+    cannot see (root on a read-only or virtual file system, access control lists).
+    The message names the option and the user's path (``target``, a file to be
+    written in ``directory``, or the directory itself).
+    """
+    import os
+    import tempfile
+
+    where = f"{option}: cannot write '{target or directory}'"
+    try:
+        directory.mkdir(parents=True, exist_ok=True)
+    except FileExistsError:
+        raise ValueError(f"{where}: a part of the path is not a directory") from None
+    except OSError as exc:
+        raise ValueError(f"{where}: {exc.strerror or exc}") from None
+    if not directory.is_dir():
+        raise ValueError(f"{where}: not a directory")
+    if not os.access(directory, os.W_OK | os.X_OK):
+        raise ValueError(f"{where}: permission denied")
+    try:
+        fd, probe = tempfile.mkstemp(prefix=".varbeam-probe.", dir=directory)
+    except OSError as exc:
+        raise ValueError(f"{where}: {exc.strerror or exc}") from None
+    os.close(fd)
+    os.unlink(probe)
+
+
 def check_destinations(
-    output: Path | None = None, csv: Path | None = None, plot: Path | None = None
+    output: Path | None = None,
+    csv: Path | None = None,
+    plot: Path | None = None,
+    output_option: str = "--output",
 ) -> None:
     """Refuse, before a run, destinations its results could not be written to.
 
     Missing parent directories are created (as ``--plot`` creates its directory),
-    so that a long run never ends with nowhere to put its results.
+    and every directory that will receive a file is checked for writability, so
+    that a long run never ends with nowhere to put its results.
     """
-    for option, path in (("--output", output), ("--csv", csv)):
+    for option, path in ((output_option, output), ("--csv", csv)):
         if path is None:
             continue
         if path.is_dir():
             raise ValueError(f"{option}: '{path}' is a directory; give a file name")
-        path.parent.mkdir(parents=True, exist_ok=True)
+        writable_directory(option, path.parent, path)
     if output is not None and output.suffix.lower() == ".csv":
         raise ValueError(f"--output writes NetCDF, not CSV: use --csv {output} for CSV")
     if plot is not None:
         if plot.exists() and not plot.is_dir():
             raise ValueError(f"--plot: '{plot}' exists and is not a directory")
-        plot.mkdir(parents=True, exist_ok=True)
+        writable_directory("--plot", plot)
 
 
 def parse_modes(text: str) -> tuple[int, int]:
@@ -260,13 +294,20 @@ def _finish(result, output: Path | None, csv: Path | None, plot: Path | None, na
     """Summary, CSV and figures after a run (the NetCDF file is already written)."""
     _summary(result)
     written = [output] if output is not None else []
-    if csv is not None:
-        written.append(result.to_csv(csv))
-    if plot is not None:
-        from .plotting import write_figures
-
-        written.extend(write_figures(result, plot, name))
     con = _stderr()
+    try:
+        if csv is not None:
+            written.append(result.to_csv(csv))
+        if plot is not None:
+            from .plotting import write_figures
+
+            written.extend(write_figures(result, plot, name))
+    except OSError as exc:
+        # checked before the run; this is a destination that went away during it
+        for path in written:
+            con.print(f"  wrote {path}", highlight=False, markup=False)
+        _say("[bold red]error:[/]", str(exc))
+        raise typer.Exit(EXIT_INCOMPLETE) from None
     for path in written:
         con.print(f"  wrote {path}", highlight=False, markup=False)
     if not result.complete:
@@ -289,8 +330,10 @@ def resume(
 
     with _plain_warnings():
         try:
-            check_destinations(None, csv, plot)
-            t_end = parse_scenario(load_checkpoint(output).scenario_toml).solver.t_end
+            stored = load_checkpoint(output).scenario_toml
+            # the resumed run rewrites OUTPUT.partial and OUTPUT next to it
+            check_destinations(output, csv, plot, output_option="resume")
+            t_end = parse_scenario(stored).solver.t_end
             result = _with_progress(
                 output.name, t_end, lambda progress: resume_run(output, progress, flush_every)
             )
@@ -375,6 +418,7 @@ def compare(
         counts = [int(p) for p in parts]
         if output_dir.exists() and not output_dir.is_dir():
             raise ValueError(f"--output-dir: '{output_dir}' exists and is not a directory")
+        writable_directory("--output-dir", output_dir)
         if axial < 0:
             raise ValueError(f"--axial must be >= 0, got {axial}")
         sc = _load(scenario, None)
