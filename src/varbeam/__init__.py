@@ -12,15 +12,16 @@ Layers (data flows one way):
 Quick start::
 
     import varbeam
-    result = varbeam.simulate(varbeam.load_scenario("spaghetti"))
-    result["tip_x"].sel(time=5.0)
+    scenario = varbeam.load_scenario("spaghetti")
+    result = varbeam.simulate(varbeam.modified(scenario, {"solver.t_end": 2.0}))
+    result["tip_x"].sel(time=2.0)
 """
 
 from __future__ import annotations
 
 __version__ = "0.1.0"
 
-__all__ = ["__version__", "load_scenario", "simulate"]
+__all__ = ["ScenarioError", "__version__", "load_scenario", "modified", "simulate"]
 
 
 def __getattr__(name: str):
@@ -29,8 +30,8 @@ def __getattr__(name: str):
         from .simulation import simulate
 
         return simulate
-    if name == "load_scenario":
-        from .scenario import load_scenario
+    if name in ("load_scenario", "modified", "ScenarioError"):
+        from . import scenario
 
-        return load_scenario
+        return getattr(scenario, name)
     raise AttributeError(f"module 'varbeam' has no attribute {name!r}")

@@ -34,7 +34,7 @@ from .integrate import (
 from .model import BeamModel, HubSupport
 from .results.recorder import RunRecorder, load_checkpoint
 from .results.result import SimulationResult, build_result
-from .scenario import Scenario, ScenarioError
+from .scenario import Scenario, ScenarioError, modified
 
 __all__ = [
     "Discretisation",
@@ -70,19 +70,15 @@ class Discretisation:
 def with_modes(scenario: Scenario, bending: int, axial: int = 0) -> Scenario:
     """A copy of ``scenario`` reduced with ``bending`` and ``axial`` modes (0, 0: full)."""
     if bending == 0 and axial == 0:
-        reduction = scenario.reduction.model_copy(
-            update={"method": "none", "cutoff_frequency": None}
-        )
+        changes = {"reduction.method": "none", "reduction.cutoff_frequency": None}
     else:
-        reduction = scenario.reduction.model_copy(
-            update={
-                "method": "craig-bampton",
-                "bending_modes": bending,
-                "axial_modes": axial,
-                "cutoff_frequency": None,
-            }
-        )
-    return scenario.model_copy(update={"reduction": reduction})
+        changes = {
+            "reduction.method": "craig-bampton",
+            "reduction.bending_modes": bending,
+            "reduction.axial_modes": axial,
+            "reduction.cutoff_frequency": None,
+        }
+    return modified(scenario, changes)
 
 
 def build_system(scenario: Scenario, model: BeamModel | None = None) -> Discretisation:

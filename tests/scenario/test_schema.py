@@ -139,3 +139,69 @@ def test_malformed_and_binary_files(tmp_path):
         load_scenario(tmp_path / "missing.toml")
     with pytest.raises(ScenarioError, match="no built-in scenario 'spagetti'"):
         load_scenario("spagetti")
+
+
+def test_modified_validates_every_change():
+    """model_copy(update=...) skips validation; varbeam.modified goes through the schema."""
+    import varbeam
+    from varbeam.scenario import ScenarioError
+
+    sc = varbeam.load_scenario("spaghetti")
+    new = varbeam.modified(sc, {"solver.t_end": 10, "length_profile.rate": -0.05})
+    assert new.solver.t_end == 10.0 and new.length_profile.rate == -0.05
+    assert sc.solver.t_end == 5.0 and new.name == "spaghetti"  # the original is unchanged
+    assert new.solver.step == sc.solver.step and new.beam == sc.beam
+    import numpy as np
+
+    assert varbeam.modified(sc, {"mesh.elements": np.int64(7)}).mesh.elements == 7
+    hub = varbeam.modified(
+        sc,
+        {
+            "support.kind": "hub",
+            "support.angle": {"kind": "constant_rate", "rate": 1.0},
+            "initial.theta": None,  # None removes a key
+        },
+    )
+    assert hub.support.angle.rate == 1.0 and hub.initial.theta == 0.0
+    for changes, message in [
+        ({"solver.tend": 10}, "unknown key 'solver.tend'; did you mean 't_end'?"),
+        ({"solver.t_end": "10"}, "solver.t_end: input should be a valid number, got '10'"),
+        ({"mesh.elements": 5000}, "mesh.elements: input should be less than or equal to 1000"),
+        ({"solvr.t_end": 1.0}, "unknown key 'solvr'; did you mean 'solver'?"),
+        ({"solver.t_end.x": 1.0}, "solver.t_end is a value, not a section"),
+        ({"": 1.0}, "is not a key path"),
+    ]:
+        with pytest.raises(ScenarioError) as info:
+            varbeam.modified(sc, changes)
+        assert str(info.value).startswith("spaghetti (modified): ")
+        assert message in str(info.value) and "\n" not in str(info.value)
+
+
+def test_with_modes_keeps_its_behaviour():
+    from varbeam.simulation import with_modes
+
+    sc = load_scenario("spaghetti-cms")
+    full = with_modes(sc, 0)
+    assert full.reduction.method == "none" and full.reduction.cutoff_frequency is None
+    red = with_modes(load_scenario("spaghetti"), 2, 1)
+    assert (red.reduction.method, red.reduction.bending_modes, red.reduction.axial_modes) == (
+        "craig-bampton",
+        2,
+        1,
+    )
+    cut = parse_scenario(
+        MINIMAL + '[reduction]\nmethod = "craig-bampton"\ncutoff_frequency = 200.0\n'
+    )
+    assert with_modes(cut, 3).reduction.cutoff_frequency is None
+
+
+def test_element_limit_is_enforced_in_the_model_layer():
+    from varbeam.model import MAX_ELEMENTS, Beam, BeamModel, ConstantRate
+    from varbeam.scenario import schema
+
+    assert schema.MAX_ELEMENTS is MAX_ELEMENTS == 1000
+    beam, length = Beam.circular(0.03, 2000.0, 2.0e8), ConstantRate(1.0, 0.0)
+    for n in (0, 5000, 2.0, True):
+        with pytest.raises(ValueError, match=r"mesh\.elements must be an integer in 1\.\.1000"):
+            BeamModel(beam, length, elements=n)
+    assert BeamModel(beam, length, elements=MAX_ELEMENTS).elements == 1000

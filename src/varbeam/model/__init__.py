@@ -17,9 +17,10 @@ from .profiles import (
     first_time_below,
 )
 from .support import HubSupport, PinSupport, Support
-from .system_model import BeamModel, InitialState
+from .system_model import MAX_ELEMENTS, BeamModel, InitialState
 
 __all__ = [
+    "MAX_ELEMENTS",
     "Beam",
     "BeamModel",
     "ConstantRate",

@@ -15,7 +15,11 @@ from .beam import Beam
 from .profiles import Profile, first_time_below
 from .support import HubSupport, PinSupport, Support
 
-__all__ = ["BeamModel", "InitialState"]
+__all__ = ["MAX_ELEMENTS", "BeamModel", "InitialState"]
+
+#: Largest element count: the shape integrals are dense matrices, so memory grows
+#: as n^2 (1.4 GB at n = 1000). The scenario schema uses the same limit.
+MAX_ELEMENTS = 1000
 
 
 @dataclass(frozen=True)
@@ -68,8 +72,12 @@ class BeamModel:
     min_length: float = 1e-3
 
     def __post_init__(self) -> None:
-        if not isinstance(self.elements, int) or self.elements < 1:
-            raise ValueError(f"mesh.elements must be an integer >= 1, got {self.elements}")
+        n = self.elements
+        if isinstance(n, bool) or not isinstance(n, int) or not 1 <= n <= MAX_ELEMENTS:
+            raise ValueError(
+                f"mesh.elements must be an integer in 1..{MAX_ELEMENTS} "
+                f"(memory grows as n^2), got {n!r}"
+            )
         if not (math.isfinite(self.min_length) and self.min_length > 0.0):
             raise ValueError(f"length_profile.min_length must be > 0 m, got {self.min_length}")
         if len(self.gravity) != 2 or not all(math.isfinite(g) for g in self.gravity):

@@ -1,7 +1,7 @@
 """Scenario files (TOML): schema, validation, built-in examples."""
 
 from .errors import ScenarioError
-from .library import builtin_names, builtin_text, load_scenario, parse_scenario
+from .library import builtin_names, builtin_text, load_scenario, modified, parse_scenario
 from .schema import Scenario
 
 __all__ = [
@@ -10,5 +10,6 @@ __all__ = [
     "builtin_names",
     "builtin_text",
     "load_scenario",
+    "modified",
     "parse_scenario",
 ]

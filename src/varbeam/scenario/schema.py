@@ -18,6 +18,7 @@ from typing import Annotated, Literal
 from pydantic import BaseModel, ConfigDict, Field, model_validator
 
 from ..model import (
+    MAX_ELEMENTS,
     Beam,
     BeamModel,
     ConstantRate,
@@ -34,9 +35,6 @@ from ..model import (
 )
 
 __all__ = ["MAX_ELEMENTS", "Scenario"]
-
-# The shape integrals are dense matrices: memory grows as n^2 (1.4 GB at n = 1000).
-MAX_ELEMENTS = 1000
 
 Positive = Annotated[float, Field(gt=0.0)]
 NonNegative = Annotated[float, Field(ge=0.0)]
@@ -211,7 +209,7 @@ class InitialSection(Section):
 class MeshSection(Section):
     """[mesh]: number of equal elements."""
 
-    elements: int = Field(5, ge=1, le=MAX_ELEMENTS, description="element count, 1..1000")
+    elements: int = Field(5, ge=1, le=MAX_ELEMENTS, description=f"element count, 1..{MAX_ELEMENTS}")
 
 
 class LoadsSection(Section):
