@@ -57,6 +57,14 @@ FlushOption = Annotated[
 ]
 # metavar "": a flag takes no value (typer would show "<bool>")
 DebugOption = Annotated[bool, typer.Option("--debug", help="show tracebacks", metavar="")]
+StrictOption = Annotated[
+    bool,
+    typer.Option(
+        "--strict",
+        help="refuse likely unit mistakes (degrees, mm, MPa) instead of warning",
+        metavar="",
+    ),
+]
 
 
 def _stderr():
@@ -146,11 +154,14 @@ def parse_modes(text: str) -> tuple[int, int]:
     return bending, axial
 
 
-def _load(name_or_file: str, modes: str | None):
-    from .scenario import load_scenario
+def _load(name_or_file: str, modes: str | None, strict: bool = False):
+    from .scenario import ScenarioError, load_scenario, unit_warnings
     from .simulation import with_modes
 
     scenario = load_scenario(name_or_file)
+    problems = unit_warnings(scenario) if strict else []
+    if problems:
+        raise ScenarioError("; ".join(problems) + " (refused by --strict)")
     if modes is not None:
         scenario = with_modes(scenario, *parse_modes(modes))
     return scenario
@@ -262,6 +273,7 @@ def run(
         typer.Option("--checkpoint-every", help="store the integrator state every T s (sim.)"),
     ] = None,
     flush_every: FlushOption = 5.0,
+    strict: StrictOption = False,
     debug: DebugOption = False,
 ) -> None:
     """Run a scenario and write its results."""
@@ -272,7 +284,7 @@ def run(
         try:
             if flush_every <= 0.0:
                 raise ValueError(f"--flush-every must be > 0 s, got {flush_every}")
-            sc = _load(scenario, modes)
+            sc = _load(scenario, modes, strict)
             check_destinations(output, csv, plot)
             result = _with_progress(
                 sc.name or "run",
@@ -365,13 +377,15 @@ def show(name: Annotated[str, typer.Argument(help="built-in scenario name")]) ->
 
 
 @app.command(cls=_Command)
-def validate(scenario: ScenarioArg, debug: DebugOption = False) -> None:
+def validate(
+    scenario: ScenarioArg, strict: StrictOption = False, debug: DebugOption = False
+) -> None:
     """Check a scenario without running it."""
     from .scenario import ScenarioError
     from .simulation import build_system, preflight
 
     try:
-        sc = _load(scenario, None)
+        sc = _load(scenario, None, strict)
         model = sc.to_model()
         t_end, reason, notes = preflight(sc, model)
         disc = build_system(sc, model)
@@ -409,26 +423,27 @@ def compare(
     from .comparison import write_comparison
     from .scenario import ScenarioError
 
-    try:
-        parts = [m.strip() for m in modes.split(",") if m.strip()]
-        if not parts or not all(p.isdigit() and int(p) >= 1 for p in parts):
-            raise ValueError(
-                f"--modes takes bending-mode counts >= 1 separated by commas, got '{modes}'"
-            )
-        counts = [int(p) for p in parts]
-        if output_dir.exists() and not output_dir.is_dir():
-            raise ValueError(f"--output-dir: '{output_dir}' exists and is not a directory")
-        writable_directory("--output-dir", output_dir)
-        if axial < 0:
-            raise ValueError(f"--axial must be >= 0, got {axial}")
-        sc = _load(scenario, None)
-        results = run_compare(sc, counts, axial, repeats=repeats)
-    except (ScenarioError, ValueError, OSError) as exc:
-        _fail(str(exc), debug)
-    paths = write_comparison(results, output_dir, sc.name or "run")
-    typer.echo(paths[1].read_text(encoding="utf-8"))
-    for path in paths:
-        _stderr().print(f"  wrote {path}", highlight=False, markup=False)
+    with _plain_warnings():
+        try:
+            parts = [m.strip() for m in modes.split(",") if m.strip()]
+            if not parts or not all(p.isdigit() and int(p) >= 1 for p in parts):
+                raise ValueError(
+                    f"--modes takes bending-mode counts >= 1 separated by commas, got '{modes}'"
+                )
+            counts = [int(p) for p in parts]
+            if output_dir.exists() and not output_dir.is_dir():
+                raise ValueError(f"--output-dir: '{output_dir}' exists and is not a directory")
+            writable_directory("--output-dir", output_dir)
+            if axial < 0:
+                raise ValueError(f"--axial must be >= 0, got {axial}")
+            sc = _load(scenario, None)
+            results = run_compare(sc, counts, axial, repeats=repeats)
+        except (ScenarioError, ValueError, OSError) as exc:
+            _fail(str(exc), debug)
+        paths = write_comparison(results, output_dir, sc.name or "run")
+        typer.echo(paths[1].read_text(encoding="utf-8"))
+        for path in paths:
+            _stderr().print(f"  wrote {path}", highlight=False, markup=False)
 
 
 def main() -> None:

@@ -34,7 +34,7 @@ from .integrate import (
 from .model import BeamModel, HubSupport
 from .results.recorder import RunRecorder, load_checkpoint
 from .results.result import SimulationResult, build_result
-from .scenario import Scenario, ScenarioError, modified
+from .scenario import Scenario, ScenarioError, modified, scenario_warnings
 
 __all__ = [
     "Discretisation",
@@ -136,7 +136,7 @@ def preflight(scenario: Scenario, model: BeamModel) -> tuple[float, str | None, 
         If L(t) reaches the minimum length within the run and the scenario does
         not ask to stop there, or the fixed step cannot resolve the slowest motion.
     """
-    warnings_: list[str] = []
+    warnings_: list[str] = scenario_warnings(scenario)  # likely unit mistakes, tables
     t_end = scenario.solver.t_end
     t_min = model.length_limit_time(t_end)
     t_run = t_end if t_min is None else t_min

@@ -1,5 +1,6 @@
 """Scenario files (TOML): schema, validation, built-in examples."""
 
+from .checks import scenario_warnings, unit_warnings
 from .errors import ScenarioError
 from .library import builtin_names, builtin_text, load_scenario, modified, parse_scenario
 from .schema import Scenario
@@ -12,4 +13,6 @@ __all__ = [
     "load_scenario",
     "modified",
     "parse_scenario",
+    "scenario_warnings",
+    "unit_warnings",
 ]

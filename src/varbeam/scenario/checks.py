@@ -1,0 +1,94 @@
+"""Warnings about a valid scenario that probably does not say what its author meant.
+
+The schema refuses what cannot be run; the checks here flag what can be run but
+looks like a slip: an angle in degrees, a radius in millimetres, a modulus in MPa.
+Each warning is one line naming the key and the value. :func:`scenario_warnings`
+is the one list the command line prints (``varbeam run``, ``validate``,
+``compare``); ``--strict`` turns :func:`unit_warnings` into errors.
+"""
+
+from __future__ import annotations
+
+import math
+
+from .schema import Scenario
+
+__all__ = ["scenario_warnings", "unit_warnings"]
+
+#: |angle| above this (rad) looks like degrees.
+ANGLE_LIMIT = 2.0 * math.pi
+#: radius / L0 above this looks like millimetres (a beam, not a disc).
+RADIUS_TO_LENGTH = 0.2
+#: a length above LONG_LENGTH (m) with a radius above THICK_RADIUS (m) looks like millimetres.
+LONG_LENGTH = 100.0
+THICK_RADIUS = 1.0
+#: Young's moduli outside this range (Pa) look like another unit (soft rubber is ~1e6 Pa,
+#: diamond ~1.2e12 Pa).
+MODULUS_RANGE = (1e5, 1e13)
+
+
+def _angle(key: str, value: float, out: list[str], where: str = "") -> None:
+    if abs(value) > ANGLE_LIMIT:
+        out.append(
+            f"{key} = {value:g} rad{where} is beyond ±2π (one turn): did you give degrees? "
+            f"({value:g} degrees would be {math.radians(value):.6g} rad)"
+        )
+
+
+def unit_warnings(scenario: Scenario) -> list[str]:
+    """Likely unit mistakes in a validated scenario: one line per key, naming the value."""
+    out: list[str] = []
+    _angle("initial.theta", scenario.initial.theta, out)
+    if scenario.tip_body is not None:
+        _angle("tip_body.angle", scenario.tip_body.angle, out)
+    hub = scenario.support.angle
+    if hub is not None:
+        if hub.kind == "table":
+            # the first table value beyond one turn (a spinning hub passes it legitimately,
+            # so one line is enough)
+            for t, value in zip(hub.times, hub.angles, strict=True):
+                if abs(value) > ANGLE_LIMIT:
+                    _angle("support.angle.angles", value, out, f" (at t = {t:g} s)")
+                    break
+        else:
+            _angle("support.angle.initial", hub.initial, out)
+            if hub.kind == "smooth_ramp":
+                _angle("support.angle.target", hub.target, out)
+
+    beam = scenario.beam
+    length = scenario.initial_length
+    length_key = "length_profile.lengths[0]" if beam.length is None else "beam.length"
+    if beam.radius is not None:
+        radius, radius_key, radius_text = beam.radius, "beam.radius", f"{beam.radius:g} m"
+    else:
+        radius = math.sqrt(beam.area / math.pi)
+        radius_key, radius_text = "beam.area", f"{beam.area:g} m^2 (radius {radius:.3g} m)"
+    if length > LONG_LENGTH and radius > THICK_RADIUS:
+        out.append(
+            f"{length_key} = {length:g} m with {radius_key} = {radius_text}: "
+            "did you give millimetres? (SI units: m)"
+        )
+    elif radius > RADIUS_TO_LENGTH * length:
+        out.append(
+            f"{radius_key} = {radius_text} is more than {RADIUS_TO_LENGTH:g} times "
+            f"{length_key} = {length:g} m: did you give millimetres? (SI units: m)"
+        )
+
+    e = beam.youngs_modulus
+    low, high = MODULUS_RANGE
+    if e < low:
+        out.append(
+            f"beam.youngs_modulus = {e:g} Pa is below {low:g} Pa: did you give MPa or GPa? "
+            "(SI units: Pa)"
+        )
+    elif e > high:
+        out.append(
+            f"beam.youngs_modulus = {e:g} Pa is above {high:g} Pa (diamond: 1.2e12 Pa): "
+            "is it in another unit? (SI units: Pa)"
+        )
+    return out
+
+
+def scenario_warnings(scenario: Scenario) -> list[str]:
+    """Every warning about a validated scenario (before any model is built)."""
+    return unit_warnings(scenario)
