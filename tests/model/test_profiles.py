@@ -83,3 +83,85 @@ def test_first_time_below():
     ramp = SmoothRamp(1.0, 0.2, 2.0)
     t = first_time_below(ramp, 0.6, t_end=3.0)
     assert ramp.value(t) == pytest.approx(0.6, abs=1e-9)
+
+
+# A winch log: hold 1 m, pay out to 1.5 m, hold. A cubic spline makes something else of it.
+WINCH = ((0.0, 1.0, 2.0, 3.0, 5.0), (1.0, 1.0, 1.5, 1.5, 1.5))
+
+
+def test_a_spline_through_holds_dips_and_moves_at_the_start():
+    """The default (unchanged): a C2 cubic spline, which misreads a hold/move/hold log."""
+    from scipy.interpolate import CubicSpline
+
+    spline = Tabulated(*WINCH)
+    assert spline.interpolation == "spline"
+    ref = CubicSpline(WINCH[0], WINCH[1], bc_type="not-a-knot")
+    assert np.array_equal(spline.spline.c, ref.c) and np.array_equal(spline.spline.x, ref.x)
+    (t_min, f_min), (_, f_max) = spline.extremes()
+    assert f_min == pytest.approx(0.8535, abs=1e-4) and t_min == pytest.approx(0.4538, abs=1e-4)
+    assert f_max > 1.5 and spline.rate_at(0.0) == pytest.approx(-0.6912, abs=1e-4)
+
+
+def test_pchip_stays_within_the_points_and_holds_still():
+    p = Tabulated(*WINCH, interpolation="pchip")
+    tt = np.linspace(0.0, 5.0, 5001)
+    f = np.array([p.value(t) for t in tt])
+    assert f.min() == 1.0 and f.max() == 1.5 and np.all(np.diff(f) >= -1e-15)  # monotone
+    for t in (0.0, 0.5, 1.0, 3.0, 4.0, 5.0):  # the holds
+        assert p.value(t) == pytest.approx(1.0 if t <= 1.0 else 1.5)
+        assert p.rate_at(t) == 0.0
+    assert p.spline.c.shape[0] == 4  # cubic: the compiled kernels evaluate it unchanged
+
+
+def test_smooth_step_blends_with_zero_rate_and_acceleration_at_every_point():
+    p = Tabulated(*WINCH, interpolation="smooth-step")
+    assert p.spline.c.shape == (6, 4)  # quintic PPoly
+    for t, v in zip(*WINCH, strict=True):
+        f, df, ddf = p.evaluate(t)
+        assert f == pytest.approx(v, abs=1e-15) and abs(df) < 1e-12 and abs(ddf) < 1e-12
+    # f = v_k + (v_k+1 - v_k) s(tau), s = 10 tau^3 - 15 tau^4 + 6 tau^5, on [1, 2]
+    for tau in (0.1, 0.25, 0.5, 0.8):
+        s = 10 * tau**3 - 15 * tau**4 + 6 * tau**5
+        assert p.value(1.0 + tau) == pytest.approx(1.0 + 0.5 * s, abs=1e-14)
+    # C2 across the interior points (one-sided limits agree)
+    for t in WINCH[0][1:-1]:
+        left, right = p.evaluate(t - 1e-7), p.evaluate(t + 1e-7)
+        assert np.allclose(left, right, atol=1e-5)
+    (_, f_min), (_, f_max) = p.extremes()
+    assert (f_min, f_max) == (1.0, 1.5)
+    # unequal intervals and a falling segment
+    q = Tabulated((0.0, 0.3, 2.0), (2.0, 1.0, 1.7), interpolation="smooth-step")
+    assert q.value(0.15) == pytest.approx(1.5) and q.value(1.15) == pytest.approx(1.35)
+    d1, d2 = fd_derivatives(q, 1.0)
+    assert q.rate_at(1.0) == pytest.approx(d1, rel=1e-6)
+    assert q.acceleration_at(1.0) == pytest.approx(d2, rel=1e-4)
+
+
+def test_unknown_interpolation_is_refused():
+    with pytest.raises(ValueError, match="interpolation must be one of spline, pchip"):
+        Tabulated(*WINCH, interpolation="cubic")
+
+
+@pytest.mark.parametrize("interpolation", ["spline", "pchip", "smooth-step"])
+def test_compiled_evaluator_agrees_with_the_ppoly(interpolation):
+    """The compiled kernels read spline.x and spline.c (any number of coefficient rows)."""
+    from varbeam.formulation import compiled as cf
+
+    p = Tabulated((0.0, 0.4, 1.0, 2.5, 3.0), (1.0, 1.2, 1.2, 0.7, 0.9), interpolation)
+    kind, par, x, c = cf.encode_profile(p)
+    assert kind == 3 and c.shape[0] == (6 if interpolation == "smooth-step" else 4)
+    ppoly = p.spline
+    for t in np.linspace(0.0, 3.0, 601):
+        f, df, ddf, ok = cf.profile_eval(kind, par, x, c, float(t))
+        ref = (ppoly(t), ppoly(t, 1), ppoly(t, 2))
+        assert ok
+        assert np.allclose((f, df, ddf), ref, rtol=1e-12, atol=1e-12), t
+
+
+def test_min_length_check_finds_a_dip_between_samples():
+    """The extrema of a table are candidates of the min-length search."""
+    p = Tabulated(*WINCH)
+    t_min = p.extremes()[0][0]
+    assert np.min(np.abs(p.extrema_candidates(0.0, 5.0) - t_min)) == 0.0
+    assert first_time_below(p, 0.86, 5.0) == pytest.approx(0.3524, abs=1e-4)
+    assert first_time_below(Tabulated(*WINCH, interpolation="pchip"), 0.86, 5.0) is None

@@ -122,3 +122,85 @@ def test_compare_prints_the_warning_once(tmp_path):
     )
     assert res.exit_code == 0, res.output
     assert res.stderr.count("warning: beam.radius = 0.3 m") == 1
+
+
+WINCH = """
+[beam]
+density = 2000.0
+youngs_modulus = 2.0e8
+radius = 0.03
+[length_profile]
+kind = "table"
+times = [0.0, 1.0, 2.0, 3.0, 5.0]
+lengths = [1.0, 1.0, 1.5, 1.5, 1.5]
+{extra}
+[solver]
+t_end = {t_end}
+"""
+
+
+def test_a_spline_that_leaves_its_points_is_flagged():
+    from varbeam.scenario.checks import scenario_warnings, table_warnings
+
+    found = table_warnings(parse_scenario(WINCH.format(extra="", t_end=5.0)))
+    assert len(found) == 1
+    assert found[0].startswith(
+        "length_profile: the spline through the table leaves the range of its lengths "
+        "[1, 1.5] m: 0.8535 m at t = 0.4538 s (rate at t = 0: -0.691 m/s)"
+    )
+    assert 'length_profile.interpolation = "pchip"' in found[0] and "\n" not in found[0]
+    for interpolation in ("pchip", "smooth-step"):
+        sc = parse_scenario(WINCH.format(extra=f'interpolation = "{interpolation}"', t_end=5.0))
+        assert table_warnings(sc) == [] and scenario_warnings(sc) == []
+        assert sc.to_model().length.interpolation == interpolation
+    # data a spline follows without overshoot: no warning
+    linear = WINCH.replace("[1.0, 1.0, 1.5, 1.5, 1.5]", "[1.0, 1.1, 1.2, 1.3, 1.5]")
+    assert table_warnings(parse_scenario(linear.format(extra="", t_end=5.0))) == []
+    hub = parse_scenario(
+        BEAM.format(length=1.0, e=2.0e8, radius=0.03)
+        + '[support]\nkind = "hub"\n[support.angle]\nkind = "table"\n'
+        "times = [0.0, 1.0, 2.0, 3.0]\nangles = [0.0, 0.0, 1.0, 1.0]\n[solver]\nt_end = 3.0\n"
+    )
+    (line,) = table_warnings(hub)
+    assert line.startswith("support.angle: the spline through the table leaves the range")
+    assert 'support.angle.interpolation = "pchip"' in line
+
+
+def test_interpolation_is_a_table_key():
+    from typing import get_args
+
+    from varbeam.model.profiles import INTERPOLATIONS
+    from varbeam.scenario import ScenarioError
+    from varbeam.scenario.schema import Interpolation
+
+    assert get_args(Interpolation) == INTERPOLATIONS
+    with pytest.raises(ScenarioError, match=r"length_profile\.interpolation is not used with kind"):
+        parse_scenario(
+            BEAM.format(length=1.0, e=2.0e8, radius=0.03)
+            + '[length_profile]\nrate = 0.1\ninterpolation = "pchip"\n'
+        )
+    with pytest.raises(ScenarioError, match="input should be 'spline', 'pchip' or 'smooth-step'"):
+        parse_scenario(WINCH.format(extra='interpolation = "cubic"', t_end=5.0))
+    # the provenance TOML of a table run reads back to the same interpolation
+    sc = parse_scenario(WINCH.format(extra='interpolation = "smooth-step"', t_end=5.0))
+    assert parse_scenario(sc.to_toml()).length_profile.interpolation == "smooth-step"
+
+
+def test_a_smooth_step_table_runs_compiled_as_the_reference_does():
+    """The quintic PPoly (6 coefficient rows) through the compiled kernels."""
+    import numpy as np
+
+    from varbeam import modified
+    from varbeam.simulation import simulate
+
+    sc = parse_scenario(WINCH.format(extra='interpolation = "smooth-step"', t_end=1.5))
+    compiled = simulate(sc)
+    reference = simulate(modified(sc, {"solver.backend": "reference"}))
+    assert compiled.complete and reference.complete
+    t = compiled["time"].values
+    expected = [sc.to_model().length.value(float(s)) for s in t]
+    assert np.allclose(compiled["length"].values, expected, rtol=0, atol=1e-15)
+    q_c = compiled["generalized_coordinates"].values
+    q_r = reference["generalized_coordinates"].values
+    assert np.max(np.abs(q_c - q_r)) < 1e-10
+    assert compiled.dataset.attrs["steps"] == reference.dataset.attrs["steps"]

@@ -18,6 +18,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 __all__ = [
+    "INTERPOLATIONS",
     "ConstantRate",
     "LengthProfile",
     "Profile",
@@ -185,9 +186,33 @@ class SpinUp(Profile):
         return theta, rate, acc
 
 
+#: How a :class:`Tabulated` profile interpolates between its points.
+INTERPOLATIONS = ("spline", "pchip", "smooth-step")
+
+
+def smooth_step_ppoly(times: np.ndarray, values: np.ndarray):
+    """Quintic blends between consecutive points, as a SciPy ``PPoly`` of degree 5.
+
+    On [t_k, t_k+1]: f = v_k + (v_k+1 - v_k) s(tau), tau = (t - t_k) / h_k, with
+    s(tau) = 10 tau^3 - 15 tau^4 + 6 tau^5, so the rate and the acceleration are
+    zero at every point (C2, monotone between points). The coefficients (6, k) are
+    in powers of (t - t_k), highest first, as PPoly stores them.
+    """
+    from scipy.interpolate import PPoly
+
+    h = np.diff(times)
+    d = np.diff(values)
+    c = np.zeros((6, h.size))
+    c[0] = 6.0 * d / h**5
+    c[1] = -15.0 * d / h**4
+    c[2] = 10.0 * d / h**3
+    c[5] = values[:-1]
+    return PPoly(c, times, extrapolate=True)
+
+
 @dataclass(frozen=True)
 class Tabulated(Profile):
-    """A profile given by a table of (time, value) pairs, interpolated by a C2 cubic spline.
+    """A profile given by a table of (time, value) pairs and an interpolation.
 
     Parameters
     ----------
@@ -195,6 +220,13 @@ class Tabulated(Profile):
         Strictly increasing sample times (s); at least 2.
     values : sequence of float
         Values at those times (m or rad).
+    interpolation : {"spline", "pchip", "smooth-step"}
+        ``"spline"`` (default): a C2 cubic spline (not-a-knot, natural below 4
+        points); smooth, but it can overshoot between points (a hold can dip).
+        ``"pchip"``: SciPy's monotone piecewise cubic Hermite interpolant (C1): it
+        never leaves the range of neighbouring points; for logged data.
+        ``"smooth-step"``: quintic blends with zero rate and acceleration at every
+        point (C2); for hold / move / hold programmes.
 
     Notes
     -----
@@ -204,10 +236,11 @@ class Tabulated(Profile):
 
     times: tuple[float, ...]
     values: tuple[float, ...]
+    interpolation: str = "spline"
     _spline: object = field(init=False, repr=False, compare=False)
 
     def __post_init__(self) -> None:
-        from scipy.interpolate import CubicSpline
+        from scipy.interpolate import CubicSpline, PchipInterpolator
 
         t = np.asarray(self.times, dtype=float)
         v = np.asarray(self.values, dtype=float)
@@ -215,12 +248,27 @@ class Tabulated(Profile):
             raise ValueError("times and values must be 1-D sequences of equal length >= 2")
         if not np.all(np.diff(t) > 0.0):
             raise ValueError("times must be strictly increasing")
-        bc = "not-a-knot" if t.size >= 4 else "natural"
-        object.__setattr__(self, "_spline", CubicSpline(t, v, bc_type=bc))
+        if self.interpolation == "spline":
+            bc = "not-a-knot" if t.size >= 4 else "natural"
+            spline = CubicSpline(t, v, bc_type=bc)
+        elif self.interpolation == "pchip":
+            spline = PchipInterpolator(t, v)
+        elif self.interpolation == "smooth-step":
+            spline = smooth_step_ppoly(t, v)
+        else:
+            raise ValueError(
+                f"interpolation must be one of {', '.join(INTERPOLATIONS)}, "
+                f"got {self.interpolation!r}"
+            )
+        object.__setattr__(self, "_spline", spline)
 
     @property
     def spline(self):
-        """The C2 cubic spline (``scipy.interpolate.CubicSpline``) through the table."""
+        """The piecewise polynomial (a ``scipy.interpolate.PPoly``) through the table.
+
+        ``CubicSpline`` or ``PchipInterpolator`` (cubic, 4 coefficient rows) or, for
+        ``"smooth-step"``, a quintic ``PPoly`` (6 rows).
+        """
         return self._spline
 
     @property
@@ -237,6 +285,27 @@ class Tabulated(Profile):
             raise ValueError(f"time {t} s is outside the table [{self.t_first}, {self.t_last}] s")
         s = self._spline
         return float(s(t)), float(s(t, 1)), float(s(t, 2))
+
+    def stationary_times(self) -> np.ndarray:
+        """The table times and the interior zeros of df/dt: where f has its extrema."""
+        roots = np.asarray(self._spline.derivative().roots(extrapolate=False), dtype=float)
+        inside = roots[np.isfinite(roots)]
+        inside = inside[(inside >= self.t_first) & (inside <= self.t_last)]
+        return np.union1d(np.asarray(self.times, dtype=float), inside)
+
+    def extremes(self) -> tuple[tuple[float, float], tuple[float, float]]:
+        """((t, f) at the minimum, (t, f) at the maximum) of the interpolant over the table."""
+        t = self.stationary_times()
+        f = self._spline(t)
+        lo, hi = int(np.argmin(f)), int(np.argmax(f))
+        return (float(t[lo]), float(f[lo])), (float(t[hi]), float(f[hi]))
+
+    def extrema_candidates(self, t_start: float, t_end: float) -> np.ndarray:
+        t = self.stationary_times()
+        inside = t[(t >= t_start) & (t <= t_end)]
+        return np.union1d(
+            np.linspace(t_start, t_end, 2001), np.concatenate([[t_start, t_end], inside])
+        )
 
 
 @dataclass(frozen=True)

@@ -2,7 +2,8 @@
 
 The schema refuses what cannot be run; the checks here flag what can be run but
 looks like a slip: an angle in degrees, a radius in millimetres, a modulus in MPa.
-Each warning is one line naming the key and the value. :func:`scenario_warnings`
+Each warning is one line naming the key and the value. A table interpolated by
+a spline that leaves the range of its own points is flagged too. :func:`scenario_warnings`
 is the one list the command line prints (``varbeam run``, ``validate``,
 ``compare``); ``--strict`` turns :func:`unit_warnings` into errors.
 """
@@ -13,7 +14,7 @@ import math
 
 from .schema import Scenario
 
-__all__ = ["scenario_warnings", "unit_warnings"]
+__all__ = ["scenario_warnings", "table_warnings", "unit_warnings"]
 
 #: |angle| above this (rad) looks like degrees.
 ANGLE_LIMIT = 2.0 * math.pi
@@ -89,6 +90,46 @@ def unit_warnings(scenario: Scenario) -> list[str]:
     return out
 
 
+#: A spline that passes the range of its points by more than this (relative) is flagged.
+OVERSHOOT = 1e-9
+
+
+def table_warnings(scenario: Scenario) -> list[str]:
+    """Spline tables whose interpolant leaves the range of the points it passes through.
+
+    A cubic spline through a hold (equal values) dips or bulges between the points
+    and moves at the start: not what a winch log or a programme means.
+    """
+    from ..model import Tabulated
+
+    out: list[str] = []
+    tables = []
+    lp = scenario.length_profile
+    if lp.kind == "table":
+        tables.append(("length_profile", "lengths", "m", lp, lp.times, lp.lengths))
+    hub = scenario.support.angle
+    if hub is not None and hub.kind == "table":
+        tables.append(("support.angle", "angles", "rad", hub, hub.times, hub.angles))
+    for key, name, unit, section, times, values in tables:
+        if section.interpolation != "spline":
+            continue
+        profile = Tabulated(tuple(times), tuple(values), "spline")
+        (t_lo, f_lo), (t_hi, f_hi) = profile.extremes()
+        v_lo, v_hi = min(values), max(values)
+        tol = OVERSHOOT * max(v_hi - v_lo, abs(v_lo), abs(v_hi))
+        if f_lo >= v_lo - tol and f_hi <= v_hi + tol:
+            continue
+        t, f = (t_lo, f_lo) if v_lo - f_lo >= f_hi - v_hi else (t_hi, f_hi)
+        rate = profile.rate_at(profile.t_first)
+        out.append(
+            f"{key}: the spline through the table leaves the range of its {name} "
+            f"[{v_lo:g}, {v_hi:g}] {unit}: {f:.4g} {unit} at t = {t:.4g} s (rate at t = 0: "
+            f'{rate:.3g} {unit}/s); for logged data use {key}.interpolation = "pchip", '
+            'for hold/move/hold programmes "smooth-step"'
+        )
+    return out
+
+
 def scenario_warnings(scenario: Scenario) -> list[str]:
     """Every warning about a validated scenario (before any model is built)."""
-    return unit_warnings(scenario)
+    return unit_warnings(scenario) + table_warnings(scenario)

@@ -37,6 +37,8 @@ from ..model import (
 __all__ = ["MAX_ELEMENTS", "Scenario"]
 
 Positive = Annotated[float, Field(gt=0.0)]
+# how a table is interpolated (see varbeam.model.profiles.Tabulated)
+Interpolation = Literal["spline", "pchip", "smooth-step"]
 NonNegative = Annotated[float, Field(ge=0.0)]
 
 
@@ -97,6 +99,9 @@ class LengthProfileSection(Section):
     start: NonNegative = Field(0.0, description="ramp start time, s, >= 0")
     times: list[float] | None = Field(None, description="table times, s, increasing, from 0")
     lengths: list[Positive] | None = Field(None, description="table lengths, m, > 0")
+    interpolation: Interpolation = Field(
+        "spline", description="table: 'spline' (C2 cubic), 'pchip' (monotone) or 'smooth-step'"
+    )
     min_length: Positive = Field(1e-3, description="smallest admissible length, m, > 0")
     on_min_length: Literal["error", "stop"] = Field(
         "error", description="refuse the run, or stop it cleanly when L reaches min_length"
@@ -117,7 +122,7 @@ class LengthProfileSection(Section):
                     "length_profile needs target_length and duration with kind = 'smooth_ramp'"
                 )
         else:
-            self._only(self.kind, common | {"times", "lengths"}, p)
+            self._only(self.kind, common | {"times", "lengths", "interpolation"}, p)
             _check_table(self.times, self.lengths, "length_profile", "lengths")
         return self
 
@@ -126,7 +131,7 @@ class LengthProfileSection(Section):
             return ConstantRate(initial_length, float(self.rate))
         if self.kind == "smooth_ramp":
             return SmoothRamp(initial_length, self.target_length, self.duration, self.start)
-        return Tabulated(tuple(self.times), tuple(self.lengths))
+        return Tabulated(tuple(self.times), tuple(self.lengths), self.interpolation)
 
 
 def _check_table(times: list[float] | None, values: list[float] | None, p: str, name: str) -> None:
@@ -153,6 +158,9 @@ class AngleProfileSection(Section):
     start: NonNegative = Field(0.0, description="ramp start time, s")
     times: list[float] | None = Field(None, description="table times, s")
     angles: list[float] | None = Field(None, description="table angles, rad")
+    interpolation: Interpolation = Field(
+        "spline", description="table: 'spline' (C2 cubic), 'pchip' (monotone) or 'smooth-step'"
+    )
 
     @model_validator(mode="after")
     def _kind(self) -> AngleProfileSection:
@@ -170,7 +178,7 @@ class AngleProfileSection(Section):
             if self.target is None or self.duration is None:
                 raise ValueError("support.angle needs target and duration (smooth_ramp)")
         else:
-            self._only(self.kind, {"times", "angles"}, p)
+            self._only(self.kind, {"times", "angles", "interpolation"}, p)
             _check_table(self.times, self.angles, p, "angles")
         return self
 
@@ -181,7 +189,7 @@ class AngleProfileSection(Section):
             return ConstantRate(self.initial, float(self.rate))
         if self.kind == "smooth_ramp":
             return SmoothRamp(self.initial, float(self.target), float(self.duration), self.start)
-        return Tabulated(tuple(self.times), tuple(self.angles))
+        return Tabulated(tuple(self.times), tuple(self.angles), self.interpolation)
 
 
 class SupportSection(Section):
