@@ -288,3 +288,28 @@ def test_atomic_writer_names_the_users_path(tmp_path):
         _atomic_write(tmp_path / "run.nc", fails)
     assert str(tmp_path / "run.nc") in str(info.value) and ".tmp" not in str(info.value)
     assert list(tmp_path.iterdir()) == []
+
+
+def test_compare_says_when_a_run_did_not_finish(tmp_path):
+    from test_comparison import STOPS
+
+    sc = tmp_path / "stops.toml"
+    sc.write_text(STOPS)
+    res = invoke("compare", sc, "--modes", "1", "--output-dir", tmp_path, "--repeats", "1")
+    assert res.exit_code == 1, res.output
+    assert "| **no** | 0.2 |" in res.stdout and "Incomplete (stopped early)" in res.stdout
+    incomplete = [ln for ln in res.stderr.splitlines() if ln.startswith("incomplete:")]
+    assert incomplete == [
+        "incomplete: full reached t = 0.2 of 0.5 s: stopped at t = 0.2 s where L reached "
+        "min_length = 0.3 m",
+        "incomplete: cms-1-0 reached t = 0.2 of 0.5 s: stopped at t = 0.2 s where L reached "
+        "min_length = 0.3 m",
+    ]
+
+
+def test_compare_refuses_repeated_mode_counts(tmp_path, monkeypatch):
+    monkeypatch.chdir(tmp_path)  # were it to run, it would write here
+    res = invoke("compare", "spaghetti", "--modes", "1,2,1")
+    assert res.exit_code == 2
+    err = res.stderr.strip()
+    assert err.count("\n") == 0 and err.startswith("error: --modes lists 1 more than once")

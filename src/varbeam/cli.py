@@ -431,6 +431,12 @@ def compare(
                     f"--modes takes bending-mode counts >= 1 separated by commas, got '{modes}'"
                 )
             counts = [int(p) for p in parts]
+            repeated = sorted({c for c in counts if counts.count(c) > 1})
+            if repeated:
+                raise ValueError(
+                    f"--modes lists {', '.join(map(str, repeated))} more than once, got '{modes}' "
+                    "(one reduced model per bending-mode count)"
+                )
             if output_dir.exists() and not output_dir.is_dir():
                 raise ValueError(f"--output-dir: '{output_dir}' exists and is not a directory")
             writable_directory("--output-dir", output_dir)
@@ -444,6 +450,15 @@ def compare(
         typer.echo(paths[1].read_text(encoding="utf-8"))
         for path in paths:
             _stderr().print(f"  wrote {path}", highlight=False, markup=False)
+        stopped = [(label, res) for label, res in results if not res.complete]
+        for label, res in stopped:
+            reached = float(res.dataset["time"].values[-1]) if res.dataset.sizes["time"] else 0.0
+            _say(
+                "[bold yellow]incomplete:[/]",
+                f"{label} reached t = {reached:g} of {sc.solver.t_end:g} s: {res.message}",
+            )
+        if stopped:
+            raise typer.Exit(EXIT_INCOMPLETE)
 
 
 def main() -> None:

@@ -8,6 +8,8 @@ from __future__ import annotations
 from collections.abc import Sequence
 from pathlib import Path
 
+import numpy as np
+
 from .results.result import SimulationResult
 
 __all__ = ["plot_shapes", "plot_tip_and_rotation", "write_figures"]
@@ -84,10 +86,13 @@ def plot_tip_and_rotation(
         ls = styles[k % len(styles)]
         ax1.plot(ds["time"].values, ds["tip_x"].values, ls, lw=1.6, label=label)
         ax2.plot(ds["time"].values, ds["theta"].values, ls, lw=1.6, label=label)
-        if rows == 3 and k > 0:
-            n = min(ds.sizes["time"], ref.sizes["time"])
-            diff = 1e3 * (ds["tip_x"].values[:n] - ref["tip_x"].values[:n])
-            axes[2].plot(ds["time"].values[:n], diff, ls, lw=1.2, color=f"C{k}", label=label)
+        if rows == 3 and k > 0 and ds.sizes["time"] and ref.sizes["time"]:
+            # over the interval both runs cover (one may have stopped early)
+            t = ds["time"].values
+            t = t[t <= ref["time"].values[-1] * (1.0 + 1e-12)]
+            ref_x = np.interp(t, ref["time"].values, ref["tip_x"].values)
+            diff = 1e3 * (ds["tip_x"].values[: t.size] - ref_x)
+            axes[2].plot(t, diff, ls, lw=1.2, color=f"C{k}", label=label)
     ax1.set_ylabel("tip X (m)")
     ax2.set_ylabel("theta (rad)")
     if rows == 3:
