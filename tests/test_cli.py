@@ -106,3 +106,210 @@ def test_compare_writes_table_and_overlay(tmp_path):
     assert "| cms-2-0 | 5 |" in res.stdout and "| full | 18 |" in res.stdout
     names = sorted(p.name for p in tmp_path.iterdir() if "_compare" in p.name)
     assert names == [f"reverse-spaghetti_compare.{x}" for x in ("csv", "md", "png")]
+
+
+def _short(tmp_path, base="spaghetti", name="short.toml", **replace):
+    """A built-in scenario as a file with some of its lines replaced."""
+    text = invoke("show", base).stdout.replace("t_end = 5.0", "t_end = 1.0")
+    text = text.replace("snapshots = [0.0, 1.0, 2.0, 3.0, 4.0, 5.0]", "snapshots = [0.0, 1.0]")
+    for old, new in replace.items():
+        assert old in text, old
+        text = text.replace(old, new)
+    path = tmp_path / name
+    path.write_text(text)
+    return path
+
+
+HUB = """name = "hub"
+[beam]
+length = 1.0
+density = 2000.0
+youngs_modulus = 2.0e8
+radius = 0.03
+[length_profile]
+rate = 0.0
+[support]
+kind = "hub"
+[support.angle]
+kind = "spin_up"
+final_rate = 3.0
+duration = 1.0
+[solver]
+t_end = 1.0
+"""
+
+
+def test_help_shows_flags_as_flags():
+    for args in (["--help"], ["run", "--help"], ["validate", "--help"], ["compare", "--help"]):
+        res = invoke(*args)
+        assert res.exit_code == 0 and "--help" in res.output
+        assert "<bool>" not in res.output, args
+
+
+def test_warnings_are_clean_lines_and_output_starts_at_once(tmp_path):
+    """A step that does not resolve the first bending mode: one 'warning:' line, no source."""
+    sc = _short(tmp_path, **{"step = 1.0e-3": "step = 0.1"})
+    res = invoke("run", sc)
+    assert res.exit_code == 0, res.output
+    lines = res.stderr.splitlines()
+    assert lines[0].strip(), "the output starts with a blank line"
+    warned = [ln for ln in lines if ln.startswith("warning:")]
+    assert len(warned) == 1 and "does not resolve the first bending mode" in warned[0]
+    assert ".py" not in res.stderr and "warnings.warn" not in res.stderr
+
+
+def test_hub_summary_shows_deflection_and_torque(tmp_path):
+    sc = tmp_path / "hub.toml"
+    sc.write_text(HUB)
+    res = invoke("run", sc)
+    assert res.exit_code == 0, res.output
+    assert "tip w =" in res.stderr and "max |hub torque| =" in res.stderr
+    assert "tip X" not in res.stderr and "theta =" not in res.stderr
+
+
+def test_radau_summary_has_no_newton_count(tmp_path):
+    """SciPy's Radau does not report Newton iterations: no '0 Newton iterations'."""
+    sc = _short(
+        tmp_path,
+        **{"step = 1.0e-3": 'method = "radau"', "t_end = 1.0": "t_end = 0.05"},
+        **{"snapshots = [0.0, 1.0]": "snapshots = []"},
+    )
+    res = invoke("run", sc)
+    assert res.exit_code == 0, res.output
+    assert "steps, integration" in res.stderr and "Newton" not in res.stderr
+
+
+def test_divergence_message_gives_a_step_only_when_known():
+    from types import SimpleNamespace
+
+    from varbeam.formulation.system import assemble
+    from varbeam.integrate import StopIntegration
+    from varbeam.model import Beam, BeamModel, ConstantRate
+    from varbeam.simulation import DivergenceGuard
+
+    system = assemble(BeamModel(Beam.circular(0.03, 2000.0, 2.0e8), ConstantRate(1.0, 0.0)))
+    guard = DivergenceGuard(system, 1.0)
+    q, v = system.initial_state()
+    v = v.copy()
+    v[2] = 1e6  # an absurd rotation rate
+    for extra, expected in (
+        ({"t_previous": 0.49}, "(step 0.01 s)"),  # Radau: no _last_h, a previous time
+        ({"_last_h": 0.002}, "(step 0.002 s)"),
+        ({}, None),
+    ):
+        stepper = SimpleNamespace(t=0.5, q=q, v=v, **extra)
+        with pytest.raises(StopIntegration) as info:
+            guard.after_chunk(stepper, None, None)
+        message = str(info.value)
+        assert "step 0 s" not in message
+        assert (expected in message) if expected else "(step" not in message
+
+
+# /proc accepts no new files, even from root (for whom os.access says yes to everything);
+# a path under a regular file cannot be created at all
+@pytest.mark.parametrize(
+    "args, path",
+    [
+        (("run", "spaghetti-cms", "--csv", "/proc/varbeam.csv"), "/proc/varbeam.csv"),
+        (("run", "spaghetti-cms", "--plot", "/proc"), "/proc"),
+        (("run", "spaghetti-cms", "--output", "/proc/varbeam.nc"), "/proc/varbeam.nc"),
+        (("run", "spaghetti-cms", "--csv", "afile/run.csv"), "afile/run.csv"),
+        (("run", "spaghetti-cms", "--plot", "afile/figs"), "afile/figs"),
+        (("compare", "spaghetti", "--output-dir", "/proc/cmp"), "/proc/cmp"),
+        (("compare", "spaghetti", "--output-dir", "afile/cmp"), "afile/cmp"),
+    ],
+)
+def test_unwritable_destinations_are_refused_before_the_run(args, path, tmp_path, monkeypatch):
+    monkeypatch.chdir(tmp_path)
+    (tmp_path / "afile").write_text("a regular file")
+    res = invoke(*args)
+    assert res.exit_code == 2, res.output
+    err = res.stderr.strip()
+    assert err.count("\n") == 0 and err.startswith("error:"), err
+    option = args[2]
+    assert f"{option}: cannot write '{path}'" in err and ".tmp" not in err
+    assert "Traceback" not in res.output and "steps" not in res.output  # nothing ran
+
+
+def test_resume_checks_its_destinations_before_the_run(tmp_path):
+    from conftest import scenario
+    from varbeam.results.recorder import partial_path
+    from varbeam.simulation import simulate
+
+    def crash(t):
+        if t > 0.3:
+            raise RuntimeError("simulated crash")
+
+    out = tmp_path / "run.nc"
+    with pytest.raises(RuntimeError):
+        sc = scenario("spaghetti-cms", solver={"t_end": 1.0})
+        simulate(sc, crash, output=out, checkpoint_every=0.2, flush_every=1e-6)
+    assert partial_path(out).exists()
+    res = invoke("resume", out, "--csv", "/proc/varbeam.csv")
+    assert res.exit_code == 2 and "--csv: cannot write '/proc/varbeam.csv'" in res.stderr
+    assert partial_path(out).exists() and not out.exists()  # nothing was run
+
+
+def test_writable_directory_uses_os_access(tmp_path, monkeypatch):
+    """Without root, os.access answers for permissions; simulate a read-only directory."""
+    import os
+
+    from varbeam.cli import check_destinations, writable_directory
+
+    real = os.access
+    monkeypatch.setattr(
+        os, "access", lambda p, mode, **kw: False if mode & os.W_OK else real(p, mode, **kw)
+    )
+    with pytest.raises(ValueError, match=r"--csv: cannot write '.*x\.csv': permission denied"):
+        check_destinations(csv=tmp_path / "x.csv")
+    with pytest.raises(ValueError, match=r"--plot: cannot write '.*figs': permission denied"):
+        check_destinations(plot=tmp_path / "figs")
+    with pytest.raises(ValueError, match=r"--output-dir: cannot write"):
+        writable_directory("--output-dir", tmp_path)
+    monkeypatch.setattr(os, "access", real)
+    check_destinations(tmp_path / "a" / "run.nc", tmp_path / "b" / "run.csv", tmp_path / "c")
+    assert {"a", "b", "c"} <= {p.name for p in tmp_path.iterdir()}
+    assert not [p for p in tmp_path.rglob("*") if "probe" in p.name]  # no probe file left
+
+
+def test_atomic_writer_names_the_users_path(tmp_path):
+    from pathlib import Path
+
+    from varbeam.results.result import _atomic_write
+
+    with pytest.raises(OSError) as info:
+        _atomic_write(Path("/proc/varbeam.csv"), lambda tmp: None)
+    assert "'/proc/varbeam.csv'" in str(info.value) and ".tmp" not in str(info.value)
+
+    def fails(tmp):
+        raise OSError(f"Unable to create file (name = '{tmp}', errno = 13)")
+
+    with pytest.raises(OSError) as info:
+        _atomic_write(tmp_path / "run.nc", fails)
+    assert str(tmp_path / "run.nc") in str(info.value) and ".tmp" not in str(info.value)
+    assert list(tmp_path.iterdir()) == []
+
+
+def test_compare_says_when_a_run_did_not_finish(tmp_path):
+    from test_comparison import STOPS
+
+    sc = tmp_path / "stops.toml"
+    sc.write_text(STOPS)
+    res = invoke("compare", sc, "--modes", "1", "--output-dir", tmp_path, "--repeats", "1")
+    assert res.exit_code == 1, res.output
+    assert "| **no** | 0.2 |" in res.stdout and "Incomplete (stopped early)" in res.stdout
+    incomplete = [ln for ln in res.stderr.splitlines() if ln.startswith("incomplete:")]
+    assert incomplete == [
+        "incomplete: full reached t = 0.2 of 0.5 s: stopped at t = 0.2 s where L reached "
+        "min_length = 0.3 m",
+        "incomplete: cms-1-0 reached t = 0.2 of 0.5 s: stopped at t = 0.2 s where L reached "
+        "min_length = 0.3 m",
+    ]
+
+
+def test_compare_refuses_repeated_mode_counts(tmp_path, monkeypatch):
+    monkeypatch.chdir(tmp_path)  # were it to run, it would write here
+    res = invoke("compare", "spaghetti", "--modes", "1,2,1")
+    assert res.exit_code == 2
+    err = res.stderr.strip()
+    assert err.count("\n") == 0 and err.startswith("error: --modes lists 1 more than once")

@@ -6,11 +6,33 @@ commands, so that ``varbeam --help`` and input errors answer at once.
 
 from __future__ import annotations
 
+import contextlib
 import sys
+import warnings
 from pathlib import Path
 from typing import Annotated
 
 import typer
+from typer.core import TyperCommand, TyperGroup
+
+
+class _FlagHelp:
+    """Show ``--help`` as a plain flag (typer labels every flag ``<bool>`` otherwise)."""
+
+    def get_help_option(self, ctx):
+        option = super().get_help_option(ctx)
+        if option is not None:
+            option.metavar = ""
+        return option
+
+
+class _Group(_FlagHelp, TyperGroup):
+    pass
+
+
+class _Command(_FlagHelp, TyperCommand):
+    pass
+
 
 app = typer.Typer(
     name="varbeam",
@@ -18,6 +40,7 @@ app = typer.Typer(
     no_args_is_help=True,
     add_completion=False,
     pretty_exceptions_enable=False,
+    cls=_Group,
 )
 
 EXIT_INPUT = 2
@@ -32,7 +55,16 @@ PlotOption = Annotated[
 FlushOption = Annotated[
     float, typer.Option("--flush-every", help="rewrite OUTPUT.partial every S wall seconds")
 ]
-DebugOption = Annotated[bool, typer.Option("--debug", help="show tracebacks")]
+# metavar "": a flag takes no value (typer would show "<bool>")
+DebugOption = Annotated[bool, typer.Option("--debug", help="show tracebacks", metavar="")]
+StrictOption = Annotated[
+    bool,
+    typer.Option(
+        "--strict",
+        help="refuse likely unit mistakes (degrees, mm, MPa) instead of warning",
+        metavar="",
+    ),
+]
 
 
 def _stderr():
@@ -56,26 +88,60 @@ def _fail(message: str, debug: bool = False) -> None:
     raise typer.Exit(EXIT_INPUT)
 
 
+def writable_directory(option: str, directory: Path, target: Path | None = None) -> None:
+    """Create ``directory`` if missing and refuse it unless files can be created in it.
+
+    ``os.access`` answers for ordinary permissions; a probe file catches what it
+    cannot see (root on a read-only or virtual file system, access control lists).
+    The message names the option and the user's path (``target``, a file to be
+    written in ``directory``, or the directory itself).
+    """
+    import os
+    import tempfile
+
+    where = f"{option}: cannot write '{target or directory}'"
+    try:
+        directory.mkdir(parents=True, exist_ok=True)
+    except FileExistsError:
+        raise ValueError(f"{where}: a part of the path is not a directory") from None
+    except OSError as exc:
+        raise ValueError(f"{where}: {exc.strerror or exc}") from None
+    if not directory.is_dir():
+        raise ValueError(f"{where}: not a directory")
+    if not os.access(directory, os.W_OK | os.X_OK):
+        raise ValueError(f"{where}: permission denied")
+    try:
+        fd, probe = tempfile.mkstemp(prefix=".varbeam-probe.", dir=directory)
+    except OSError as exc:
+        raise ValueError(f"{where}: {exc.strerror or exc}") from None
+    os.close(fd)
+    os.unlink(probe)
+
+
 def check_destinations(
-    output: Path | None = None, csv: Path | None = None, plot: Path | None = None
+    output: Path | None = None,
+    csv: Path | None = None,
+    plot: Path | None = None,
+    output_option: str = "--output",
 ) -> None:
     """Refuse, before a run, destinations its results could not be written to.
 
     Missing parent directories are created (as ``--plot`` creates its directory),
-    so that a long run never ends with nowhere to put its results.
+    and every directory that will receive a file is checked for writability, so
+    that a long run never ends with nowhere to put its results.
     """
-    for option, path in (("--output", output), ("--csv", csv)):
+    for option, path in ((output_option, output), ("--csv", csv)):
         if path is None:
             continue
         if path.is_dir():
             raise ValueError(f"{option}: '{path}' is a directory; give a file name")
-        path.parent.mkdir(parents=True, exist_ok=True)
+        writable_directory(option, path.parent, path)
     if output is not None and output.suffix.lower() == ".csv":
         raise ValueError(f"--output writes NetCDF, not CSV: use --csv {output} for CSV")
     if plot is not None:
         if plot.exists() and not plot.is_dir():
             raise ValueError(f"--plot: '{plot}' exists and is not a directory")
-        plot.mkdir(parents=True, exist_ok=True)
+        writable_directory("--plot", plot)
 
 
 def parse_modes(text: str) -> tuple[int, int]:
@@ -88,11 +154,14 @@ def parse_modes(text: str) -> tuple[int, int]:
     return bending, axial
 
 
-def _load(name_or_file: str, modes: str | None):
-    from .scenario import load_scenario
+def _load(name_or_file: str, modes: str | None, strict: bool = False):
+    from .scenario import ScenarioError, load_scenario, unit_warnings
     from .simulation import with_modes
 
     scenario = load_scenario(name_or_file)
+    problems = unit_warnings(scenario) if strict else []
+    if problems:
+        raise ScenarioError("; ".join(problems) + " (refused by --strict)")
     if modes is not None:
         scenario = with_modes(scenario, *parse_modes(modes))
     return scenario
@@ -105,8 +174,15 @@ def _located(exc: Exception, source: str) -> str:
 
 
 def _with_progress(label: str, t_end: float, work):
-    """Run ``work(progress_callback)`` under a progress bar on stderr."""
+    """Run ``work(progress_callback)`` under a progress bar on stderr (on a terminal).
+
+    Elsewhere (a pipe, a log file) there is no bar: a transient bar would leave an
+    empty first line behind.
+    """
     from rich.progress import BarColumn, Progress, TextColumn, TimeElapsedColumn
+
+    if not _stderr().is_terminal:
+        return work(None)
 
     columns = (
         TextColumn("[bold]{task.description}"),
@@ -119,32 +195,71 @@ def _with_progress(label: str, t_end: float, work):
         return work(lambda t: bar.update(task, completed=t))
 
 
+@contextlib.contextmanager
+def _plain_warnings():
+    """Print each warning raised inside as one line ``warning: ...`` (once per message).
+
+    Python's own format adds the source file and the code line, which mean nothing
+    to a user of the command line.
+    """
+    shown: set[str] = set()
+
+    def show(message, category, filename, lineno, file=None, line=None):
+        text = str(message)
+        if text not in shown:
+            shown.add(text)
+            _say("[yellow]warning:[/]", text)
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("always", UserWarning)
+        warnings.showwarning = show
+        yield
+
+
 def _summary(result) -> None:
+    import json
+
     import numpy as np
     from rich.markup import escape
 
     ds = result.dataset
     con = _stderr()
+    method = json.loads(ds.attrs.get("integrator_settings", "{}")).get("method", "")
+    # Radau (SciPy) does its own Newton iterations and does not report them
+    newton = (
+        "" if method.startswith("radau") else f"{ds.attrs['newton_iterations']} Newton iterations, "
+    )
     con.print(
         f"[bold]{escape(str(ds.attrs.get('scenario_name', '')))}[/] ({ds.attrs['model']}, "
         f"{ds.attrs['degrees_of_freedom']} coordinates): {ds.attrs['steps']} steps, "
-        f"{ds.attrs['newton_iterations']} Newton iterations, "
-        f"integration {ds.attrs['integration_wall_time_s']:.3f} s",
+        f"{newton}integration {ds.attrs['integration_wall_time_s']:.3f} s",
         highlight=False,
         soft_wrap=True,
     )
     t = ds["time"].values
+    hub = "hub_torque" in ds
     marks = [s for s in np.arange(1.0, t[-1] + 1e-9, 1.0)] if t.size else []
+    previous = 0
     for s in marks:
         k = int(np.argmin(np.abs(t - s)))
-        con.print(
-            f"  t = {t[k]:5.2f} s  tip X = {ds['tip_x'].values[k]: .6f} m  "
-            f"theta = {ds['theta'].values[k]: .6f} rad  L = {ds['length'].values[k]:.4f} m",
-            highlight=False,
-        )
+        if hub:
+            # theta is prescribed (tip X follows from it): show the deflection in the hub
+            # frame and the largest torque since the previous line
+            torque = float(np.max(np.abs(ds["hub_torque"].values[previous : k + 1])))
+            line = (
+                f"  t = {t[k]:5.2f} s  tip w = {ds['tip_w'].values[k]: .6f} m  "
+                f"max |hub torque| = {torque:.6g} N m  L = {ds['length'].values[k]:.4f} m"
+            )
+            previous = k
+        else:
+            line = (
+                f"  t = {t[k]:5.2f} s  tip X = {ds['tip_x'].values[k]: .6f} m  "
+                f"theta = {ds['theta'].values[k]: .6f} rad  L = {ds['length'].values[k]:.4f} m"
+            )
+        con.print(line, highlight=False)
 
 
-@app.command()
+@app.command(cls=_Command)
 def run(
     scenario: ScenarioArg,
     output: Annotated[Path | None, typer.Option("--output", "-o", help="write NetCDF here")] = None,
@@ -158,44 +273,53 @@ def run(
         typer.Option("--checkpoint-every", help="store the integrator state every T s (sim.)"),
     ] = None,
     flush_every: FlushOption = 5.0,
+    strict: StrictOption = False,
     debug: DebugOption = False,
 ) -> None:
     """Run a scenario and write its results."""
     from .scenario import ScenarioError
     from .simulation import simulate
 
-    try:
-        if flush_every <= 0.0:
-            raise ValueError(f"--flush-every must be > 0 s, got {flush_every}")
-        sc = _load(scenario, modes)
-        check_destinations(output, csv, plot)
-        result = _with_progress(
-            sc.name or "run",
-            sc.solver.t_end,
-            lambda progress: simulate(
-                sc,
-                progress,
-                output=output,
-                checkpoint_every=checkpoint_every,
-                flush_every=flush_every,
-            ),
-        )
-    except (ScenarioError, ValueError, OSError) as exc:
-        _fail(_located(exc, scenario), debug)
-    _finish(result, output, csv, plot, sc.name or "run")
+    with _plain_warnings():
+        try:
+            if flush_every <= 0.0:
+                raise ValueError(f"--flush-every must be > 0 s, got {flush_every}")
+            sc = _load(scenario, modes, strict)
+            check_destinations(output, csv, plot)
+            result = _with_progress(
+                sc.name or "run",
+                sc.solver.t_end,
+                lambda progress: simulate(
+                    sc,
+                    progress,
+                    output=output,
+                    checkpoint_every=checkpoint_every,
+                    flush_every=flush_every,
+                ),
+            )
+        except (ScenarioError, ValueError, OSError) as exc:
+            _fail(_located(exc, scenario), debug)
+        _finish(result, output, csv, plot, sc.name or "run")
 
 
 def _finish(result, output: Path | None, csv: Path | None, plot: Path | None, name: str) -> None:
     """Summary, CSV and figures after a run (the NetCDF file is already written)."""
     _summary(result)
     written = [output] if output is not None else []
-    if csv is not None:
-        written.append(result.to_csv(csv))
-    if plot is not None:
-        from .plotting import write_figures
-
-        written.extend(write_figures(result, plot, name))
     con = _stderr()
+    try:
+        if csv is not None:
+            written.append(result.to_csv(csv))
+        if plot is not None:
+            from .plotting import write_figures
+
+            written.extend(write_figures(result, plot, name))
+    except OSError as exc:
+        # checked before the run; this is a destination that went away during it
+        for path in written:
+            con.print(f"  wrote {path}", highlight=False, markup=False)
+        _say("[bold red]error:[/]", str(exc))
+        raise typer.Exit(EXIT_INCOMPLETE) from None
     for path in written:
         con.print(f"  wrote {path}", highlight=False, markup=False)
     if not result.complete:
@@ -203,7 +327,7 @@ def _finish(result, output: Path | None, csv: Path | None, plot: Path | None, na
         raise typer.Exit(EXIT_INCOMPLETE)
 
 
-@app.command()
+@app.command(cls=_Command)
 def resume(
     output: Annotated[Path, typer.Argument(help="the run's output file RUN.nc")],
     csv: CsvOption = None,
@@ -216,18 +340,22 @@ def resume(
     from .scenario import ScenarioError, parse_scenario
     from .simulation import resume as resume_run
 
-    try:
-        check_destinations(None, csv, plot)
-        t_end = parse_scenario(load_checkpoint(output).scenario_toml).solver.t_end
-        result = _with_progress(
-            output.name, t_end, lambda progress: resume_run(output, progress, flush_every)
-        )
-    except (ScenarioError, ValueError, OSError) as exc:
-        _fail(str(exc), debug)
-    _finish(result, output, csv, plot, str(result.dataset.attrs.get("scenario_name") or "run"))
+    with _plain_warnings():
+        try:
+            stored = load_checkpoint(output).scenario_toml
+            # the resumed run rewrites OUTPUT.partial and OUTPUT next to it
+            check_destinations(output, csv, plot, output_option="resume")
+            t_end = parse_scenario(stored).solver.t_end
+            result = _with_progress(
+                output.name, t_end, lambda progress: resume_run(output, progress, flush_every)
+            )
+        except (ScenarioError, ValueError, OSError) as exc:
+            _fail(str(exc), debug)
+        name = str(result.dataset.attrs.get("scenario_name") or "run")
+        _finish(result, output, csv, plot, name)
 
 
-@app.command()
+@app.command(cls=_Command)
 def scenarios() -> None:
     """List the built-in scenarios."""
     from .scenario import builtin_names, load_scenario
@@ -237,7 +365,7 @@ def scenarios() -> None:
         typer.echo(f"{name:24s} {sc.description}")
 
 
-@app.command()
+@app.command(cls=_Command)
 def show(name: Annotated[str, typer.Argument(help="built-in scenario name")]) -> None:
     """Print a built-in scenario's TOML (a starting point for your own file)."""
     from .scenario import ScenarioError, builtin_text
@@ -248,14 +376,16 @@ def show(name: Annotated[str, typer.Argument(help="built-in scenario name")]) ->
         _fail(str(exc))
 
 
-@app.command()
-def validate(scenario: ScenarioArg, debug: DebugOption = False) -> None:
+@app.command(cls=_Command)
+def validate(
+    scenario: ScenarioArg, strict: StrictOption = False, debug: DebugOption = False
+) -> None:
     """Check a scenario without running it."""
     from .scenario import ScenarioError
     from .simulation import build_system, preflight
 
     try:
-        sc = _load(scenario, None)
+        sc = _load(scenario, None, strict)
         model = sc.to_model()
         t_end, reason, notes = preflight(sc, model)
         disc = build_system(sc, model)
@@ -272,7 +402,7 @@ def validate(scenario: ScenarioArg, debug: DebugOption = False) -> None:
     )
 
 
-@app.command()
+@app.command(cls=_Command)
 def compare(
     scenario: ScenarioArg,
     modes: Annotated[
@@ -293,25 +423,42 @@ def compare(
     from .comparison import write_comparison
     from .scenario import ScenarioError
 
-    try:
-        parts = [m.strip() for m in modes.split(",") if m.strip()]
-        if not parts or not all(p.isdigit() and int(p) >= 1 for p in parts):
-            raise ValueError(
-                f"--modes takes bending-mode counts >= 1 separated by commas, got '{modes}'"
+    with _plain_warnings():
+        try:
+            parts = [m.strip() for m in modes.split(",") if m.strip()]
+            if not parts or not all(p.isdigit() and int(p) >= 1 for p in parts):
+                raise ValueError(
+                    f"--modes takes bending-mode counts >= 1 separated by commas, got '{modes}'"
+                )
+            counts = [int(p) for p in parts]
+            repeated = sorted({c for c in counts if counts.count(c) > 1})
+            if repeated:
+                raise ValueError(
+                    f"--modes lists {', '.join(map(str, repeated))} more than once, got '{modes}' "
+                    "(one reduced model per bending-mode count)"
+                )
+            if output_dir.exists() and not output_dir.is_dir():
+                raise ValueError(f"--output-dir: '{output_dir}' exists and is not a directory")
+            writable_directory("--output-dir", output_dir)
+            if axial < 0:
+                raise ValueError(f"--axial must be >= 0, got {axial}")
+            sc = _load(scenario, None)
+            results = run_compare(sc, counts, axial, repeats=repeats)
+        except (ScenarioError, ValueError, OSError) as exc:
+            _fail(str(exc), debug)
+        paths = write_comparison(results, output_dir, sc.name or "run")
+        typer.echo(paths[1].read_text(encoding="utf-8"))
+        for path in paths:
+            _stderr().print(f"  wrote {path}", highlight=False, markup=False)
+        stopped = [(label, res) for label, res in results if not res.complete]
+        for label, res in stopped:
+            reached = float(res.dataset["time"].values[-1]) if res.dataset.sizes["time"] else 0.0
+            _say(
+                "[bold yellow]incomplete:[/]",
+                f"{label} reached t = {reached:g} of {sc.solver.t_end:g} s: {res.message}",
             )
-        counts = [int(p) for p in parts]
-        if output_dir.exists() and not output_dir.is_dir():
-            raise ValueError(f"--output-dir: '{output_dir}' exists and is not a directory")
-        if axial < 0:
-            raise ValueError(f"--axial must be >= 0, got {axial}")
-        sc = _load(scenario, None)
-        results = run_compare(sc, counts, axial, repeats=repeats)
-    except (ScenarioError, ValueError, OSError) as exc:
-        _fail(str(exc), debug)
-    paths = write_comparison(results, output_dir, sc.name or "run")
-    typer.echo(paths[1].read_text(encoding="utf-8"))
-    for path in paths:
-        _stderr().print(f"  wrote {path}", highlight=False, markup=False)
+        if stopped:
+            raise typer.Exit(EXIT_INCOMPLETE)
 
 
 def main() -> None:

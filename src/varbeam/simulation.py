@@ -34,7 +34,7 @@ from .integrate import (
 from .model import BeamModel
 from .results.recorder import RunRecorder, load_checkpoint
 from .results.result import SimulationResult, build_result
-from .scenario import Scenario, ScenarioError
+from .scenario import Scenario, ScenarioError, modified, scenario_warnings
 
 __all__ = [
     "Discretisation",
@@ -70,19 +70,15 @@ class Discretisation:
 def with_modes(scenario: Scenario, bending: int, axial: int = 0) -> Scenario:
     """A copy of ``scenario`` reduced with ``bending`` and ``axial`` modes (0, 0: full)."""
     if bending == 0 and axial == 0:
-        reduction = scenario.reduction.model_copy(
-            update={"method": "none", "cutoff_frequency": None}
-        )
+        changes = {"reduction.method": "none", "reduction.cutoff_frequency": None}
     else:
-        reduction = scenario.reduction.model_copy(
-            update={
-                "method": "craig-bampton",
-                "bending_modes": bending,
-                "axial_modes": axial,
-                "cutoff_frequency": None,
-            }
-        )
-    return scenario.model_copy(update={"reduction": reduction})
+        changes = {
+            "reduction.method": "craig-bampton",
+            "reduction.bending_modes": bending,
+            "reduction.axial_modes": axial,
+            "reduction.cutoff_frequency": None,
+        }
+    return modified(scenario, changes)
 
 
 def build_system(scenario: Scenario, model: BeamModel | None = None) -> Discretisation:
@@ -140,7 +136,7 @@ def preflight(scenario: Scenario, model: BeamModel) -> tuple[float, str | None, 
         If L(t) reaches the minimum length within the run and the scenario does
         not ask to stop there, or the fixed step cannot resolve the slowest motion.
     """
-    warnings_: list[str] = []
+    warnings_: list[str] = scenario_warnings(scenario)  # likely unit mistakes, tables
     if scenario.solver.backend == "reference":
         warnings_.append(
             "solver.backend = 'reference' no longer selects a second implementation: the "
@@ -300,7 +296,7 @@ class DivergenceGuard:
         stretch = float(np.max(np.abs(e))) if e.size else 0.0
         if np.isfinite(speed) and speed <= speed_limit and stretch <= length:
             return
-        h = getattr(stepper, "last_step", None) or 0.0
+        h = _last_step(stepper)
         hint = (
             "a hub spinning this beam too fast (the linear FFRF beam has no geometric stiffening)"
             if "frame.theta" in model.support.prescribed()
@@ -314,9 +310,17 @@ class DivergenceGuard:
             "the energy scale of the problem"
         )
         raise StopIntegration(
-            f"the run is diverging at t = {stepper.t:.6g} s (step {h:.3g} s): {what}; "
+            f"the run is diverging at t = {stepper.t:.6g} s"
+            + (f" (step {h:.3g} s)" if h else "")
+            + f": {what}; "
             f"likely cause: {hint}"
         )
+
+
+def _last_step(stepper: Stepper) -> float | None:
+    """Size (s) of the stepper's last accepted step, or None before the first."""
+    h = stepper.t - stepper.t_previous
+    return float(h) if h > 0.0 else None
 
 
 NEWTON_HINT = (
