@@ -27,6 +27,7 @@ from .integrate import (
     GeneralizedAlpha,
     GeneralizedAlphaOptions,
     RawSolution,
+    StepFailure,
     Stepper,
     StopIntegration,
     integrate,
@@ -356,7 +357,14 @@ def _prepare(scenario: Scenario) -> _Prepared:
     model = scenario.to_model()
     t_end, stop_reason, notes = preflight(scenario, model)
     disc = build_system(scenario, model)
-    stepper = make_stepper(disc.system, scenario, t_end)
+    try:
+        stepper = make_stepper(disc.system, scenario, t_end)
+    except StepFailure as exc:
+        # no consistent start: an input that cannot describe a physical beam
+        raise ScenarioError(
+            f"the initial state has no consistent accelerations ({exc}); check the beam's "
+            "dimensions and material (beam.length, beam.radius, beam.density)"
+        ) from None
     return _Prepared(scenario, disc, stepper, t_end, stop_reason, notes)
 
 

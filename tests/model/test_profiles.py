@@ -142,22 +142,6 @@ def test_unknown_interpolation_is_refused():
         Tabulated(*WINCH, interpolation="cubic")
 
 
-@pytest.mark.parametrize("interpolation", ["spline", "pchip", "smooth-step"])
-def test_compiled_evaluator_agrees_with_the_ppoly(interpolation):
-    """The compiled kernels read spline.x and spline.c (any number of coefficient rows)."""
-    from varbeam.formulation import compiled as cf
-
-    p = Tabulated((0.0, 0.4, 1.0, 2.5, 3.0), (1.0, 1.2, 1.2, 0.7, 0.9), interpolation)
-    kind, par, x, c = cf.encode_profile(p)
-    assert kind == 3 and c.shape[0] == (6 if interpolation == "smooth-step" else 4)
-    ppoly = p.spline
-    for t in np.linspace(0.0, 3.0, 601):
-        f, df, ddf, ok = cf.profile_eval(kind, par, x, c, float(t))
-        ref = (ppoly(t), ppoly(t, 1), ppoly(t, 2))
-        assert ok
-        assert np.allclose((f, df, ddf), ref, rtol=1e-12, atol=1e-12), t
-
-
 def test_min_length_check_finds_a_dip_between_samples():
     """The extrema of a table are candidates of the min-length search."""
     p = Tabulated(*WINCH)

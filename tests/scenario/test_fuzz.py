@@ -124,8 +124,10 @@ def corrupted_scenarios(draw):
 def _toml(data) -> bytes:
     try:
         return tomli_w.dumps(data).encode()
-    except (TypeError, ValueError):
-        return repr(data).encode()  # not TOML-serialisable: becomes malformed TOML
+    except (TypeError, ValueError, RecursionError):
+        # not TOML-serialisable (tomli_w recurses without end on some of the huge
+        # integers and odd strings drawn here): becomes malformed TOML
+        return repr(data).encode()
 
 
 cases = st.one_of(
@@ -167,8 +169,11 @@ def test_every_scenario_file_runs_or_is_refused_in_one_line(tmp_path_factory):
         assert res.exception is None or isinstance(res.exception, SystemExit), res.exception
         assert res.exit_code in (0, 1, 2), res.output
         if res.exit_code == 2:
-            err = res.stderr.strip()
-            assert err.startswith("error:") and "\n" not in err, err
+            lines = res.stderr.strip().splitlines()
+            err = lines[-1]
+            # one error line, after the one-line warnings the checks may have printed
+            assert err.startswith("error:"), res.stderr
+            assert all(line.startswith("warning:") for line in lines[:-1]), res.stderr
             outcomes[f"{label}: refused"] += 1
             messages.setdefault(err.split(":")[2].strip() if err.count(":") > 2 else err, err)
             return

@@ -105,8 +105,9 @@ class BandMatrix:
         out = np.zeros_like(self.band)
         for d in range(-kb, kb + 1):
             lo, hi = max(0, -d), min(n, n - d)
-            # entry (i, i + d) becomes entry (i + d, i): diagonal -d of the transpose
-            out[lo + d : hi + d, kb - d] = self.band[lo:hi, kb + d]
+            if hi > lo:
+                # entry (i, i + d) becomes entry (i + d, i): diagonal -d of the transpose
+                out[lo + d : hi + d, kb - d] = self.band[lo:hi, kb + d]
         return BandMatrix(out)
 
     def __add__(self, other: BandMatrix) -> BandMatrix:
