@@ -192,12 +192,8 @@ def test_divergence_message_gives_a_step_only_when_known():
     q, v = system.initial_state()
     v = v.copy()
     v[2] = 1e6  # an absurd rotation rate
-    for extra, expected in (
-        ({"t_previous": 0.49}, "(step 0.01 s)"),  # Radau: no _last_h, a previous time
-        ({"_last_h": 0.002}, "(step 0.002 s)"),
-        ({}, None),
-    ):
-        stepper = SimpleNamespace(t=0.5, q=q, v=v, **extra)
+    for previous, expected in ((0.49, "(step 0.01 s)"), (0.5, None)):  # before a first step
+        stepper = SimpleNamespace(t=0.5, q=q, v=v, t_previous=previous)
         with pytest.raises(StopIntegration) as info:
             guard.after_chunk(stepper, None, None)
         message = str(info.value)
@@ -232,7 +228,7 @@ def test_unwritable_destinations_are_refused_before_the_run(args, path, tmp_path
 
 
 def test_resume_checks_its_destinations_before_the_run(tmp_path):
-    from conftest import scenario
+    from tests.helpers import scenario
     from varbeam.results.recorder import partial_path
     from varbeam.simulation import simulate
 
@@ -291,7 +287,7 @@ def test_atomic_writer_names_the_users_path(tmp_path):
 
 
 def test_compare_says_when_a_run_did_not_finish(tmp_path):
-    from test_comparison import STOPS
+    from tests.test_comparison import STOPS
 
     sc = tmp_path / "stops.toml"
     sc.write_text(STOPS)

@@ -102,7 +102,7 @@ lengths = [1.0, 1.2, 0.9]
                 '[support]\nkind = "hub"\n[support.angle]\nkind = "constant_rate"\n'
                 "rate = 1.0\n[initial]\ntheta = 0.5\n[beam]",
             ),
-            "not used with support.kind = 'hub'",
+            "not used with a [support.angle]",
         ),
         (("[beam]", "[reduction]\ncutoff_frequency = 50.0\n[beam]"), "only used with method"),
         (("[beam]", "[solver]\nrtol = 1e-3\n[beam]"), "solver.rtol is not used with fixed steps"),
@@ -205,3 +205,46 @@ def test_element_limit_is_enforced_in_the_model_layer():
         with pytest.raises(ValueError, match=r"mesh\.elements must be an integer in 1\.\.20000"):
             BeamModel(beam, length, elements=n)
     assert BeamModel(beam, length, elements=MAX_ELEMENTS).elements == 20000
+
+
+@pytest.mark.parametrize(
+    "extra, message",
+    [
+        ('[support]\nkind = "trolley"\n[support.x]\nkind = "constant"\nvalue = 0.0', "support.y"),
+        (
+            '[support]\nkind = "trolley"\n[support.x]\nkind = "constant"\n'
+            '[support.y]\nkind = "constant"\nvalue = 0.0',
+            "support.x.value is required",
+        ),
+        (
+            '[support]\nkind = "trolley"\n[support.x]\nkind = "table"\ntimes = [0.0, 1.0]\n'
+            'values = [0.0, 1.0]\n[support.y]\nkind = "constant"\nvalue = 0.0',
+            "support.x.times ends at 1.0 s",
+        ),
+        ('[support]\nkind = "pin"\n[support.x]\nkind = "constant"\nvalue = 0.0', "trolley"),
+        ('[tip_load]\nframe = "body"', "at least one of force_x"),
+        ('[tip_load]\n[tip_load.torque]\nkind = "constant"\nrate = 1.0', "tip_load.torque"),
+        ('[tip_load]\nframe = "beam"\n[tip_load.torque]\nkind = "constant"\nvalue = 1.0', "frame"),
+    ],
+)
+def test_trolley_and_tip_load_sections_are_checked(extra, message):
+    text = load_scenario("spaghetti").to_toml().replace("[beam]", extra + "\n[beam]", 1)
+    text = text.replace('[support]\nkind = "pin"\n\n', "", 1) if "[support]" in extra else text
+    with pytest.raises(ScenarioError, match=message) as info:
+        parse_scenario(text, "case.toml")
+    assert "\n" not in str(info.value)
+
+
+def test_trolley_and_tip_load_reach_the_model():
+    from varbeam.model import TrolleySupport
+
+    model = load_scenario("crane-trolley").to_model()
+    assert isinstance(model.support, TrolleySupport)
+    assert model.support.x.evaluate(4.0)[0] == pytest.approx(2.0)
+    text = load_scenario("spaghetti").to_toml() + (
+        '\n[tip_load]\nframe = "body"\n[tip_load.force_y]\nkind = "constant_rate"\n'
+        "initial = 1.0\nrate = 2.0\n"
+    )
+    load = parse_scenario(text).to_model().tip_load
+    assert load.frame == "body" and load.force_x is None
+    assert load.profiles()[1].evaluate(1.0) == (3.0, 2.0, 0.0)
