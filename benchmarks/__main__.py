@@ -19,7 +19,7 @@ import traceback
 from collections.abc import Callable, Sequence
 from pathlib import Path
 
-from . import compilation, peer, scaling, seed, startup, work_precision
+from . import compilation, peer, scaling, seed, startup, versus, work_precision
 from .common import (
     HISTORY,
     Context,
@@ -38,6 +38,7 @@ CASES: dict[str, Callable[[Context], None]] = {
     work_precision.CASE: work_precision.run,
     startup.CASE: startup.run,
     peer.CASE: peer.run,
+    versus.CASE: versus.run,
 }
 
 

@@ -59,7 +59,7 @@ def test_cantilever_frequencies_and_convergence():
     beam = paper_beam()
     exact_b = [beam.cantilever_bending_frequency(1.0, k) for k in (1, 2)]
     exact_a = beam.cantilever_axial_frequency(1.0)
-    assert exact_b[0] == pytest.approx(16.68, abs=0.01)  # FORMULATION.md: about 16.7 rad/s
+    assert exact_b[0] == pytest.approx(16.68, abs=0.01)  # 1.8751^2 sqrt(EI / rho A L^4)
     assert exact_a == pytest.approx(496.7, abs=0.1)  # about 497 rad/s
     errs = {"b1": [], "b2": [], "a1": []}
     for n in (2, 4, 8, 16):

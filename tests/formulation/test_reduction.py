@@ -135,3 +135,25 @@ def test_cutoff_frequency_selects_modes():
     f = b.frequencies(beam, 1.0)
     assert f[0] == pytest.approx(beam.cantilever_bending_frequency(1.0), rel=1e-6)
     assert np.allclose(b.frequencies(beam, 0.5), 4.0 * f)
+
+
+def test_sparse_eigensolution_gives_the_dense_basis(monkeypatch):
+    """Large meshes take their lowest modes from shift-invert Lanczos; on a mesh both
+    paths can do, the bases agree (columns up to round-off and sign: a mode whose two
+    largest components are equal and opposite may come out of either with either sign)."""
+    from varbeam.formulation import reduction
+
+    full = shape_integrals(30)
+    dense = craig_bampton_basis(full, bending_modes=3, axial_modes=2, tip_boundary=True)
+    monkeypatch.setattr(reduction, "DENSE_LIMIT", 10)
+    sparse = craig_bampton_basis(full, bending_modes=3, axial_modes=2, tip_boundary=True)
+    assert sparse.kinds == dense.kinds
+    # the dense solution's round-off: eps lambda_max / lambda ~ 1e-16 * 1e10 / 2e2 = 5e-9
+    # relative for the first bending eigenvalue at n = 30 (its eigenvectors alike)
+    assert np.allclose(sparse.eigenvalues, dense.eigenvalues, rtol=1e-7)
+    signs = np.sign(np.sum(sparse.matrix * dense.matrix, axis=0))
+    assert np.allclose(sparse.matrix * signs, dense.matrix, atol=1e-6 * np.abs(dense.matrix).max())
+    again = craig_bampton_basis(full, bending_modes=3, axial_modes=2, tip_boundary=True)
+    assert np.array_equal(again.matrix, sparse.matrix)  # deterministic: fixed start vector
+    with pytest.raises(ValueError, match="needs a dense eigensolution"):
+        craig_bampton_basis(full, bending_modes=None, axial_modes=0)

@@ -93,29 +93,80 @@ def _family_indices(n: int) -> tuple[np.ndarray, np.ndarray]:
     return idx[:, 0], idx[:, 1:].ravel()
 
 
-def _family_modes(
-    K: np.ndarray, M: np.ndarray, family: np.ndarray, boundary: np.ndarray, count: int | None
-) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """Constraint modes, normal modes and eigenvalues of one family (dimensionless)."""
-    import scipy.linalg as sla  # lazily: only reduced models need it
+#: Interior sizes up to which a family's eigenproblem is solved densely (all modes);
+#: above it the lowest modes come from sparse shift-invert Lanczos (ARPACK).
+DENSE_LIMIT = 3000
+#: Modes computed at most by the sparse path when a cutoff frequency selects them.
+SPARSE_CUTOFF_MODES = 48
 
+
+def _sparse(x):
+    """A band matrix (or a dense array) as scipy.sparse CSR."""
+    import scipy.sparse as sp
+
+    if hasattr(x, "band"):
+        n, kb = x.shape[0], x.half_bandwidth
+        offsets = np.arange(-kb, kb + 1)
+        # dia_array wants data[k, j] = A[j - offset_k, j]; band holds A[i, i + d] at [i, kb + d]
+        data = np.zeros((offsets.size, n))
+        for k, d in enumerate(offsets):
+            lo, hi = max(0, -d), min(n, n - d)
+            if hi > lo:
+                data[k, lo + d : hi + d] = x.band[lo:hi, kb + d]
+        return sp.dia_array((data, offsets), shape=(n, n)).tocsr()
+    return sp.csr_array(np.asarray(x))
+
+
+def _eigen(Kii, Mii, count: int | None, label: str):
+    """Lowest ``count`` (None: all) eigenpairs of (Kii, Mii), M-orthonormal, ascending."""
+    size = Kii.shape[0]
+    if size <= DENSE_LIMIT:
+        import scipy.linalg as sla
+
+        lam, vec = sla.eigh(Kii.toarray(), Mii.toarray())
+        count = size if count is None else count
+        return lam[:count], vec[:, :count]
+    if count is None or count >= size - 1:
+        raise ValueError(
+            f"reduction: keeping {'all' if count is None else count} {label} modes of a "
+            f"{size}-coordinate family needs a dense eigensolution; ask for fewer modes "
+            "or use fewer elements"
+        )
+    if count == 0:
+        return np.zeros(0), np.zeros((size, 0))
+    from scipy.sparse.linalg import eigsh
+
+    # a fixed start vector: the same basis on every run (ARPACK starts randomly otherwise)
+    start = np.ones(size)
+    lam, vec = eigsh(Kii.tocsc(), k=count, M=Mii.tocsc(), sigma=0.0, which="LM", v0=start)
+    order = np.argsort(lam)
+    lam, vec = lam[order], vec[:, order]
+    # M-orthonormal, as the dense path returns them
+    vec = vec / np.sqrt(np.einsum("ij,ij->j", vec, Mii @ vec))
+    return lam, vec
+
+
+def _family_modes(K, M, family: np.ndarray, boundary: np.ndarray, count: int | None, label: str):
+    """Constraint modes, normal modes and eigenvalues of one family (dimensionless)."""
     interior = np.setdiff1d(family, boundary)
-    Kii = K[np.ix_(interior, interior)]
-    Mii = M[np.ix_(interior, interior)]
-    lam, vec = sla.eigh(Kii, Mii)
-    count = interior.size if count is None else count
-    lam, vec = lam[:count], vec[:, :count]
+    Kii = K[interior][:, interior]
+    Mii = M[interior][:, interior]
+    lam, vec = _eigen(Kii, Mii, count, label)
     # deterministic signs: largest-magnitude component positive
     for j in range(vec.shape[1]):
         k = int(np.argmax(np.abs(vec[:, j])))
         if vec[k, j] < 0.0:
             vec[:, j] = -vec[:, j]
-    constraint = np.zeros((K.shape[0], boundary.size))
+    size = K.shape[0]
+    constraint = np.zeros((size, boundary.size))
     if boundary.size:
-        Kib = K[np.ix_(interior, boundary)]
-        constraint[np.ix_(interior, np.arange(boundary.size))] = -np.linalg.solve(Kii, Kib)
+        from scipy.sparse.linalg import spsolve
+
+        Kib = K[interior][:, boundary].toarray()
+        solved = spsolve(Kii.tocsc(), Kib).reshape(interior.size, boundary.size)
+        constraint[np.ix_(interior, np.arange(boundary.size))] = -solved
         constraint[boundary, np.arange(boundary.size)] = 1.0
-    normal = np.zeros((K.shape[0], vec.shape[1]))
+    normal = np.zeros((size, vec.shape[1]))
     normal[interior] = vec
     return constraint, normal, lam
 
@@ -149,9 +200,11 @@ def craig_bampton_basis(
     if integrals.is_reduced:
         raise ValueError("craig_bampton_basis() takes the full nodal integrals")
     n = integrals.elements
-    M = np.asarray(_dense(integrals.mass)[1:, 1:])
-    Kb = np.asarray(_dense(integrals.bending))
-    Ka = np.asarray(_dense(integrals.axial))
+    M = _sparse(
+        integrals.mass.block if hasattr(integrals.mass, "block") else integrals.mass[1:, 1:]
+    )
+    Kb = _sparse(integrals.bending)
+    Ka = _sparse(integrals.axial)
     axial_idx, transverse_idx = _family_indices(n)
     last = DOFS_PER_NODE * (n - 1)
     b_axial = np.array([last]) if tip_boundary else np.array([], dtype=int)
@@ -159,15 +212,19 @@ def craig_bampton_basis(
     n_bend_available = transverse_idx.size - b_transverse.size
     n_ax_available = axial_idx.size - b_axial.size
     if cutoff is not None:
-        import scipy.linalg as sla
-
         beam, length, omega_max = cutoff
-        lam_b = sla.eigh(*_interior(Kb, M, transverse_idx, b_transverse), eigvals_only=True)
-        lam_a = sla.eigh(*_interior(Ka, M, axial_idx, b_axial), eigvals_only=True)
+        lam_b = _cutoff_eigenvalues(Kb, M, transverse_idx, b_transverse, "bending")
+        lam_a = _cutoff_eigenvalues(Ka, M, axial_idx, b_axial, "axial")
         m = beam.mass_per_length
         w_b = np.sqrt(lam_b * beam.bending_stiffness / (m * length**4))
         w_a = np.sqrt(lam_a * beam.axial_stiffness / (m * length**2))
         bending_modes, axial_modes = int(np.sum(w_b < omega_max)), int(np.sum(w_a < omega_max))
+        for label, kept, lam in (("bending", bending_modes, lam_b), ("axial", axial_modes, lam_a)):
+            if np.isinf(lam[-1]) and kept == lam.size - 1:  # every computed mode kept
+                raise ValueError(
+                    f"reduction.cutoff_frequency keeps more than {kept} {label} modes of this "
+                    "mesh; give reduction.bending_modes and axial_modes instead"
+                )
     for name, value, available in (
         ("bending_modes", bending_modes, n_bend_available),
         ("axial_modes", axial_modes, n_ax_available),
@@ -176,8 +233,8 @@ def craig_bampton_basis(
             raise ValueError(
                 f"reduction.{name} must be in 0..{available} for {n} elements, got {value}"
             )
-    c_b, n_b, lam_b = _family_modes(Kb, M, transverse_idx, b_transverse, bending_modes)
-    c_a, n_a, lam_a = _family_modes(Ka, M, axial_idx, b_axial, axial_modes)
+    c_b, n_b, lam_b = _family_modes(Kb, M, transverse_idx, b_transverse, bending_modes, "bending")
+    c_a, n_a, lam_a = _family_modes(Ka, M, axial_idx, b_axial, axial_modes, "axial")
     columns = [c_a, c_b, n_b, n_a]
     kinds = (
         ("boundary-axial",) * c_a.shape[1]
@@ -200,13 +257,14 @@ def craig_bampton_basis(
     return CraigBamptonBasis(matrix, kinds, np.concatenate([lam_b, lam_a]))
 
 
-def _dense(x):
-    return x.toarray() if hasattr(x, "toarray") else x
-
-
-def _interior(K: np.ndarray, M: np.ndarray, family: np.ndarray, boundary: np.ndarray):
+def _cutoff_eigenvalues(K, M, family, boundary, label: str) -> np.ndarray:
+    """Eigenvalues of a family for a cutoff: all (dense) or the lowest few (sparse)."""
     interior = np.setdiff1d(family, boundary)
-    return K[np.ix_(interior, interior)], M[np.ix_(interior, interior)]
+    Kii, Mii = K[interior][:, interior], M[interior][:, interior]
+    if interior.size <= DENSE_LIMIT:
+        return _eigen(Kii, Mii, None, label)[0]
+    lam = _eigen(Kii, Mii, SPARSE_CUTOFF_MODES, label)[0]
+    return np.concatenate([lam, [np.inf]])  # modes above those computed: never kept
 
 
 def reduce(integrals: ShapeIntegrals, basis: CraigBamptonBasis) -> ShapeIntegrals:

@@ -11,11 +11,11 @@ and the n elements have fixed extent 1/n in xi. Nodal coordinates per node j
 with l = L/n the element length. Because the slope is a *mapped* one (measured
 per unit of the fixed element coordinate eta, not per metre), the shape
 functions N(xi) do not depend on time even though l does: this is what makes
-every shape integral a constant matrix (FORMULATION.md, "Why the paper was
-slow"). Scaling the slope by the element size (rather than using dw/dxi) keeps
-all nodal coordinates of the same magnitude, so the mass and iteration matrices
-stay well conditioned as n grows (dw/dxi would make their condition number grow
-like n^2 faster).
+every shape integral a constant matrix (docs/formulation.md, section 1). Scaling
+the slope by the element size (rather than using dw/dxi) keeps all nodal
+coordinates of the same magnitude, so the mass and iteration matrices stay well
+conditioned as n grows (dw/dxi would make their condition number grow like n^2
+faster).
 
 Axial displacement is interpolated linearly, transverse displacement by cubic
 Hermite polynomials; in element i with local eta = n xi - (i - 1) in [0, 1]:
