@@ -101,7 +101,7 @@ def _integrate_eta(p, ieta):
 
 
 @functools.cache
-def symbolic_model(n: int, tip_mass: bool = False):
+def symbolic_model(n: int, tip_mass: bool = False, quadratic: bool = False):
     """Build all symbolic quantities for n elements (cached).
 
     Returns a SimpleNamespace with ring elements T, U, V, res (list) and
@@ -183,6 +183,8 @@ def symbolic_model(n: int, tip_mass: bool = False):
     T_int = zero
     U_w = zero
     U_u = zero
+    U_uw = zero  # int u' w'^2 (quadratic strain)
+    U_ww = zero  # int w'^4 (quadratic strain)
     V_int = zero
     for i in range(1, n + 1):
         xi = (eta + (i - 1)) * inv_n
@@ -201,6 +203,9 @@ def symbolic_model(n: int, tip_mass: bool = False):
         T_int += _integrate_eta(v_squared(inner), ieta) * inv_n
         U_w += _integrate_eta(wpp**2, ieta) * inv_n
         U_u += _integrate_eta(up**2, ieta) * inv_n
+        if quadratic:
+            U_uw += _integrate_eta(up * wp**2, ieta) * inv_n
+            U_ww += _integrate_eta(wp**4, ieta) * inv_n
         # g.r = g.R + (A^T g).ubar
         V_int += _integrate_eta(dot(gvec, Rvec) + dot(agvec, ubar), ieta) * inv_n
         if i == 1:
@@ -217,6 +222,9 @@ def symbolic_model(n: int, tip_mass: bool = False):
         T += half * mt * v_squared(inner_tip)
         V += -mt * (dot(gvec, Rvec) + dot(agvec, ubar_tip))
     U = half * EI * iL**3 * U_w + half * EA * iL * U_u
+    if quadratic:
+        # (EA L / 2) int (u'/L + w'^2 / (2 L^2))^2 = EA/2 (U_u/L + U_uw/L^2 + U_ww/(4 L^3))
+        U += half * EA * (iL**2 * U_uw + sp.QQ(1, 4) * iL**3 * U_ww)
 
     # root velocity v(0) and root position r(0) = R + A ubar(0)
     Ai = A(inner_root)
@@ -387,15 +395,16 @@ class _Evaluator:
 
 
 @functools.cache
-def lagrange_residual_function(n: int, tip_mass: bool = False):
+def lagrange_residual_function(n: int, tip_mass: bool = False, quadratic: bool = False):
     """Return f(q, qd, qdd, L, Ldot, Lddot, m, EI, EA, g=(0,-9.81), m_tip=0.0)
     -> ndarray (3+3n,) evaluating res_k (derived symbolically once, compiled;
     see the module docstring).
     qdd may also be an (ndof, k) array: then k residuals are returned as the
     columns of an (ndof, k) array (res is affine in qdd, so this gives the mass
     matrix from unit vectors in one call)."""
-    s = symbolic_model(n, tip_mass)
-    ev = _Evaluator(s, s.res, f"lagrange_residual_n{n}{'_tip' if tip_mass else ''}")
+    s = symbolic_model(n, tip_mass, quadratic)
+    name = f"lagrange_residual_n{n}{'_tip' if tip_mass else ''}{'_quad' if quadratic else ''}"
+    ev = _Evaluator(s, s.res, name)
     ndof = s.ndof
 
     def f(q, qd, qdd, L, Ldot, Lddot, m, EI, EA, g=G_DEFAULT, m_tip=0.0):

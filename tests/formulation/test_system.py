@@ -33,9 +33,9 @@ from varbeam.model import (
 M_PER_L, EI, EA = 5.655, 127.2, 5.655e5  # Table 1 values, rounded (kg/m, N m^2, N)
 
 
-def _beam(damping=(0.0, 0.0)) -> Beam:
+def _beam(damping=(0.0, 0.0), strain="linear") -> Beam:
     # density 1 and area rho A: the section constants come out as above
-    return Beam(1.0, EA / M_PER_L, M_PER_L, EI * M_PER_L / EA, RayleighDamping(*damping))
+    return Beam(1.0, EA / M_PER_L, M_PER_L, EI * M_PER_L / EA, RayleighDamping(*damping), strain)
 
 
 # length profiles and times with L, Ldot, Lddot all nonzero, of both signs
@@ -48,16 +48,20 @@ LENGTHS = [
 
 @pytest.mark.parametrize("n", [1, 2, 3])
 @pytest.mark.parametrize("tip_mass", [0.0, 0.8])
-def test_matches_lagrange_equations_with_root_flux(n, tip_mass, rng):
+@pytest.mark.parametrize("strain", ["linear", "quadratic"])
+def test_matches_lagrange_equations_with_root_flux(n, tip_mass, strain, rng):
     """Virtual work with the material acceleration equals Lagrange's equations of the
-    discrete kinetic energy plus the momentum flux at the root (sympy, exact)."""
-    reference = lagrange_residual_function(n, tip_mass=tip_mass > 0)
+    discrete kinetic energy plus the momentum flux at the root (sympy, exact), with the
+    strain energy of either strain measure."""
+    quadratic = strain == "quadratic"
+    reference = lagrange_residual_function(n, tip_mass=tip_mass > 0, quadratic=quadratic)
     # the reference uses slopes dw/dxi, varbeam dw/deta = (1/n) dw/dxi: q_ref = T q
     T = np.diag(np.r_[1.0, 1.0, 1.0, np.tile([1.0, 1.0, float(n)], n)])
     g = (0.3, -9.81)
     for profile, t in LENGTHS:
         tip = TipMass(tip_mass) if tip_mass else None
-        system = assemble(BeamModel(_beam(), profile, elements=n, gravity=g, tip=tip))
+        model = BeamModel(_beam(strain=strain), profile, elements=n, gravity=g, tip=tip)
+        system = assemble(model)
         length = profile.evaluate(t)
         for _ in range(2):
             q = 0.2 * rng.normal(size=system.n_coordinates)
@@ -79,6 +83,13 @@ def _models() -> dict[str, BeamModel]:
         "tip-mass": BeamModel(_beam(), ramp, elements=3, tip=TipMass(0.7)),
         "tip-body": BeamModel(_beam(), ramp, elements=3, tip=TipBody(0.7, 0.02, 0.15)),
         "damped": BeamModel(_beam((0.4, 2e-3)), ramp, elements=3),
+        "quadratic": BeamModel(_beam(strain="quadratic"), ramp, elements=3, tip=TipMass(0.7)),
+        "quadratic-damped-hub": BeamModel(
+            _beam((0.4, 2e-3), "quadratic"),
+            ramp,
+            support=HubSupport(SpinUp(0.2, 3.0, 2.0)),
+            elements=4,
+        ),
         "hub": BeamModel(_beam(), ramp, support=HubSupport(SpinUp(0.2, 3.0, 2.0)), elements=3),
         "trolley": BeamModel(_beam(), ramp, support=trolley, elements=3, tip=TipMass(0.7)),
         "load-inertial": BeamModel(
@@ -92,6 +103,8 @@ def _models() -> dict[str, BeamModel]:
 @pytest.mark.parametrize("reduced", [False, True], ids=["full", "reduced"])
 def test_tangents_match_finite_differences(name, reduced, rng):
     model = _models()[name]
+    if reduced and model.beam.strain == "quadratic":
+        pytest.skip("the quadratic strain is not available for reduced models yet")
     if reduced:
         full = shape_integrals(model.elements)
         basis = craig_bampton_basis(full, 2, 1, tip_boundary=model.tip is not None)

@@ -324,7 +324,7 @@ def _pack(model: BeamModel, integrals: ShapeIntegrals, coords: CoordinateMap) ->
         beam.damping.mass_coefficient,
         beam.damping.stiffness_coefficient,
     ]
-    beam_ops = pack_beam(integrals, np.array(constants), e0, ir, ith, br, bth, kb)
+    beam_ops = pack_beam(integrals, np.array(constants), e0, ir, ith, br, bth, kb, beam.strain)
     point = pack_tip_point(np.asarray(integrals.tip), gravity, e0, ir, ith, br, bth)
     tip = model.tip
     tip_mass = TipMassOperators(isinstance(tip, TipMass), float(model.tip_mass), point)
@@ -580,6 +580,7 @@ class AssembledSystem:
             (q[ir], v[ir], a[ir]),
             (q[ie], v[ie], a[ie]),
             f.beam_g0,
+            model.beam.strain,
         )
         if cs.tip_mass.active or cs.tip_body.active:
             feed += Ld * float(f.tip_force[0])

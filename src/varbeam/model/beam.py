@@ -56,7 +56,10 @@ class Beam:
     second_moment : float
         Second moment of area I about the bending axis (m^4).
     damping : RayleighDamping
-        Structural damping, off by default.
+        Structural damping, off by default (its stiffness part uses the linear stiffness).
+    strain : {"linear", "quadratic"}
+        Axial strain measure in the floating frame: the paper's linear u_X, or the
+        second-order u_X + w_X^2 / 2, which lets tension and spin stiffen the beam.
     """
 
     density: float
@@ -64,12 +67,15 @@ class Beam:
     area: float
     second_moment: float
     damping: RayleighDamping = field(default_factory=RayleighDamping)
+    strain: str = "linear"
 
     def __post_init__(self) -> None:
         for name in ("density", "youngs_modulus", "area", "second_moment"):
             value = getattr(self, name)
             if not (math.isfinite(value) and value > 0.0):
                 raise ValueError(f"beam.{name} must be finite and > 0, got {value}")
+        if self.strain not in ("linear", "quadratic"):
+            raise ValueError(f"beam.strain must be 'linear' or 'quadratic', got {self.strain!r}")
 
     @classmethod
     def circular(
@@ -78,6 +84,7 @@ class Beam:
         density: float,
         youngs_modulus: float,
         damping: RayleighDamping | None = None,
+        strain: str = "linear",
     ) -> Beam:
         """A beam of solid circular section of ``radius`` (m)."""
         if not (math.isfinite(radius) and radius > 0.0):
@@ -88,6 +95,7 @@ class Beam:
             area=math.pi * radius**2,
             second_moment=math.pi * radius**4 / 4.0,
             damping=damping or RayleighDamping(),
+            strain=strain,
         )
 
     @property

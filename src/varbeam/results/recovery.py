@@ -159,11 +159,13 @@ def energies(system: AssembledSystem, t, q, v) -> dict[str, np.ndarray]:
     vb = s.body_velocity()
     kinetic = 0.5 * m * L * np.einsum("p,kp->k", w, np.sum(vb * vb, axis=-1))
     wxx = s.f["ddw"] / L[:, None] ** 2
-    ux = s.f["du"] / L[:, None]
+    eps = s.f["du"] / L[:, None]
+    if beam.strain == "quadratic":
+        eps = eps + 0.5 * (s.f["dw"] / L[:, None]) ** 2
     strain = (
         0.5
         * L
-        * np.einsum("p,kp->k", w, beam.bending_stiffness * wxx**2 + beam.axial_stiffness * ux**2)
+        * np.einsum("p,kp->k", w, beam.bending_stiffness * wxx**2 + beam.axial_stiffness * eps**2)
     )
     g = np.asarray(model.gravity, dtype=float)
     r = s.inertial_position()

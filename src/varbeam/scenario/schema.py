@@ -74,6 +74,9 @@ class BeamSection(Section):
     rayleigh_stiffness: NonNegative = Field(
         0.0, description="stiffness-proportional damping, s, >= 0"
     )
+    strain: Literal["linear", "quadratic"] = Field(
+        "quadratic", description="axial strain u_X (the paper's) or u_X + w_X^2 / 2"
+    )
 
     @model_validator(mode="after")
     def _section(self) -> BeamSection:
@@ -87,8 +90,12 @@ class BeamSection(Section):
     def to_beam(self) -> Beam:
         damping = RayleighDamping(self.rayleigh_mass, self.rayleigh_stiffness)
         if self.radius is not None:
-            return Beam.circular(self.radius, self.density, self.youngs_modulus, damping)
-        return Beam(self.density, self.youngs_modulus, self.area, self.second_moment, damping)
+            return Beam.circular(
+                self.radius, self.density, self.youngs_modulus, damping, self.strain
+            )
+        return Beam(
+            self.density, self.youngs_modulus, self.area, self.second_moment, damping, self.strain
+        )
 
 
 class LengthProfileSection(Section):
@@ -472,6 +479,11 @@ class Scenario(Section):
             raise ValueError(
                 "initial.theta and initial.theta_rate are not used with a [support.angle] "
                 "(the hub prescribes theta: set support.angle.initial)"
+            )
+        if self.beam.strain == "quadratic" and self.reduction.method != "none":
+            raise ValueError(
+                "beam.strain = 'quadratic' is not yet available with reduction.method = "
+                "'craig-bampton' (use the full model, or beam.strain = 'linear')"
             )
         if self.tip_body is not None and self.loads.tip_mass > 0.0:
             raise ValueError("use either loads.tip_mass or [tip_body], not both")

@@ -1,0 +1,247 @@
+"""Geometric stiffening: the quadratic strain u_X + w_X^2 / 2 against known answers.
+
+Each known answer is computed from the assembled equations (a static equilibrium by
+Newton on the free coordinates, the linearisation about it from the components'
+analytic tangents) or from a run:
+
+* beam-column: a held cantilever in axial tension T with a transverse tip load P
+  deflects w(L) = (P / (T k)) (k L - tanh k L), k^2 = T / EI;
+* Southwell: a cantilever spinning about its root at Omega vibrates in its plane at
+  omega^2 = omega_0^2 + (S - 1) Omega^2, S = 1.193, where the linear strain gives
+  omega_0^2 - Omega^2;
+* Greenhill: a column standing on a hub under its own weight buckles at
+  rho A g L^3 / EI = 7.837;
+* the hanging heavy beam's swing frequencies tend to the hanging chain's,
+  (j_0k / 2) sqrt(g / L), as EI -> 0;
+* energy: conserved at constant length, balanced by the root flux otherwise.
+"""
+
+import math
+
+import numpy as np
+import pytest
+import scipy.linalg as sla
+
+from tests.helpers import scenario
+from varbeam.formulation.system import assemble
+from varbeam.model import (
+    Beam,
+    BeamModel,
+    ConstantRate,
+    HubSupport,
+    InitialState,
+    PinSupport,
+    TipLoad,
+)
+from varbeam.simulation import simulate
+
+RHO, E, R = 2000.0, 2.0e8, 0.03
+RHO_A = RHO * math.pi * R**2
+EI = E * math.pi * R**4 / 4.0
+G = 9.81
+
+
+def seed_beam(stiffness: float = 1.0, strain: str = "quadratic") -> Beam:
+    return Beam.circular(R, RHO, E * stiffness, strain=strain)
+
+
+def equilibrium(system, theta_rate: float = 0.0, iterations: int = 30):
+    """Static state of the free coordinates at rest in the frame (theta' prescribed)."""
+    q, v = system.initial_state()
+    ith = system.coordinates.index("frame.theta")
+    v[ith] = theta_rate
+    free = system.free
+    a = np.zeros_like(q)
+    for _ in range(iterations):
+        f = system.forces(0.0, q, v, a, jacobian=True)
+        step = np.linalg.solve(f.dq[np.ix_(free, free)], -f.residual[free])
+        q[free] += step
+        if np.max(np.abs(step)) < 1e-14 * (1.0 + np.max(np.abs(q))):
+            break
+    return q, v
+
+
+def linear_frequencies(system, q, v) -> np.ndarray:
+    """Frequencies (rad/s) of M x'' + C x' + K x = 0 about (q, v), free coordinates."""
+    f = system.forces(0.0, q, v, np.zeros_like(q), jacobian=True)
+    free = system.free
+    M, C, K = (x[np.ix_(free, free)] for x in (f.da, f.dv, f.dq))
+    nf = free.size
+    companion = np.zeros((2 * nf, 2 * nf))
+    companion[:nf, nf:] = np.eye(nf)
+    companion[nf:, :nf] = -np.linalg.solve(M, K)
+    companion[nf:, nf:] = -np.linalg.solve(M, C)
+    lam = np.linalg.eigvals(companion)
+    return np.sort(np.abs(lam.imag[lam.imag > 1e-9]))
+
+
+def test_beam_column_in_tension_deflects_as_the_closed_form():
+    """kL = 2 (T = 4 EI / L^2, 509 N): the deflection is 0.52 x the untensioned one.
+    P = 1 mN keeps the nonlinear terms (O(w'^2), 8e-8 relative at P = 1 N) below the
+    discretisation error, which falls as n^-4 (Hermite elements contain no cosh or
+    sinh): measured 1.4e-5 at n = 5 and 8.8e-7 at n = 10, ratio 15.8."""
+    L, T, P = 1.0, 4.0 * EI, 1e-3
+    k = math.sqrt(T / EI)
+    exact = P / (T * k) * (k * L - math.tanh(k * L))
+    errors = []
+    for n in (5, 10):
+        load = TipLoad(ConstantRate(T, 0.0), ConstantRate(P, 0.0))
+        model = BeamModel(
+            seed_beam(),
+            ConstantRate(L, 0.0),
+            support=HubSupport(ConstantRate(0.0, 0.0)),
+            elements=n,
+            gravity=(0.0, 0.0),
+            tip_load=load,
+        )
+        system = assemble(model)
+        q, _ = equilibrium(system)
+        w_tip = q[system.coordinates["beam.e"]][-2]
+        errors.append(abs(w_tip / exact - 1.0))
+    assert errors[1] < 1e-6
+    assert 14.0 < errors[0] / errors[1] < 17.0
+    # without the stiffening the tension changes nothing: P L^3 / 3 EI
+    linear = BeamModel(
+        seed_beam(strain="linear"),
+        ConstantRate(L, 0.0),
+        support=HubSupport(ConstantRate(0.0, 0.0)),
+        elements=10,
+        gravity=(0.0, 0.0),
+        tip_load=TipLoad(ConstantRate(T, 0.0), ConstantRate(P, 0.0)),
+    )
+    system = assemble(linear)
+    q, _ = equilibrium(system)
+    assert q[system.coordinates["beam.e"]][-2] == pytest.approx(P / (3 * EI), rel=1e-9)
+
+
+def spinning_cantilever(strain: str, omega: float, n: int = 10):
+    model = BeamModel(
+        seed_beam(strain=strain),
+        ConstantRate(1.0, 0.0),
+        support=HubSupport(ConstantRate(0.0, omega)),
+        elements=n,
+        gravity=(0.0, 0.0),
+    )
+    system = assemble(model)
+    q, v = equilibrium(system, theta_rate=omega)
+    return linear_frequencies(system, q, v)
+
+
+@pytest.mark.parametrize("omega", [2.0, 4.0])
+def test_spinning_cantilever_stiffens_as_southwell_says(omega):
+    """Omega <= omega_0 / 4. Both closed forms neglect the Coriolis coupling of the
+    chordwise mode to the axial ones, which lowers omega^2 by about (2 Omega omega_0 /
+    omega_axial)^2 / 4 relative (2.6e-4 at 4 rad/s); measured: quadratic 2.3e-5 and
+    1.3e-4 below Southwell, linear 6.0e-5 and 2.4e-4 below omega_0^2 - Omega^2."""
+    omega0 = spinning_cantilever("quadratic", 0.0)[0]
+    assert omega0 == pytest.approx(16.678, rel=1e-4)
+    quadratic = spinning_cantilever("quadratic", omega)[0]
+    linear = spinning_cantilever("linear", omega)[0]
+    coriolis = (2 * omega * omega0 / 497.0) ** 2 / 4  # 497 rad/s: first axial mode
+    assert quadratic**2 == pytest.approx(omega0**2 + 0.193 * omega**2, rel=coriolis)
+    assert linear**2 == pytest.approx(omega0**2 - omega**2, rel=coriolis)
+    assert quadratic > spinning_cantilever("quadratic", 0.0)[0] > linear
+
+
+def standing_column_is_stable(gamma: float, n: int = 10, strain: str = "quadratic") -> bool:
+    """A hub holds the column vertical; stable when the stiffness about the loaded
+    straight state is positive definite."""
+    stiffness = RHO_A * G / (gamma * EI)  # L = 1 m: E scaled to the chosen gamma
+    model = BeamModel(
+        seed_beam(stiffness, strain),
+        ConstantRate(1.0, 0.0),
+        support=HubSupport(ConstantRate(math.pi / 2, 0.0)),
+        elements=n,
+    )
+    system = assemble(model)
+    q, v = equilibrium(system)
+    f = system.forces(0.0, q, v, np.zeros_like(q), jacobian=True)
+    free = system.free
+    K = f.dq[np.ix_(free, free)]
+    return bool(np.all(np.linalg.eigvalsh(0.5 * (K + K.T)) > 0.0))
+
+
+def critical_gamma(n: int) -> float:
+    lo, hi = 6.0, 10.0
+    assert standing_column_is_stable(lo, n) and not standing_column_is_stable(hi, n)
+    for _ in range(30):
+        mid = 0.5 * (lo + hi)
+        lo, hi = (mid, hi) if standing_column_is_stable(mid, n) else (lo, mid)
+    return 0.5 * (lo + hi)
+
+
+def test_standing_column_buckles_at_greenhills_load():
+    """Bisection on gamma = rho A g L^3 / EI. The linear axial elements carry the
+    compression element-wise constant, an O(l^2) error: measured 7.805 (n = 10) and
+    7.829 (n = 20), ratio 4.1; their Richardson extrapolation is 7.837 (Greenhill
+    7.8373) to 1e-4. The linear strain never buckles (it has no geometric stiffness)."""
+    coarse, fine = critical_gamma(10), critical_gamma(20)
+    exact = 7.8373
+    assert 3.5 < (exact - coarse) / (exact - fine) < 4.5
+    assert (4 * fine - coarse) / 3 == pytest.approx(exact, rel=1e-4)
+    assert standing_column_is_stable(20.0, strain="linear")
+
+
+def hanging_frequencies(gamma: float, n: int) -> np.ndarray:
+    """Only the bending stiffness is scaled (a rope is soft in bending, stiff in tension)."""
+    area = math.pi * R**2
+    beam = Beam(RHO, E, area, RHO_A * G / (gamma * E), strain="quadratic")
+    model = BeamModel(
+        beam,
+        ConstantRate(1.0, 0.0),
+        support=PinSupport(),
+        elements=n,
+        initial=InitialState(theta=-math.pi / 2),
+    )
+    system = assemble(model)
+    q, v = equilibrium(system)
+    f = system.forces(0.0, q, v, np.zeros_like(q), jacobian=True)
+    free = system.free
+    K, M = f.dq[np.ix_(free, free)], f.da[np.ix_(free, free)]
+    lam = sla.eigh(0.5 * (K + K.T), M, eigvals_only=True)
+    return np.sqrt(np.clip(lam, 0.0, None))
+
+
+def test_hanging_beam_tends_to_the_chain_and_to_the_rigid_pendulum():
+    """As EI -> 0 the two lowest swings tend to the hanging chain's (j_01/2, j_02/2)
+    sqrt(g/L); what remains is the bending boundary layer of width sqrt(EI / T) at the
+    clamped root. Measured at n = 40: relative errors 6.9e-4, 8.9e-5, 1.8e-5 (first) and
+    3.8e-2, 6.9e-3, 2.2e-3 (second) for gamma = 1e3, 1e4, 1e5. A stiff rod
+    (gamma = 1e-3) swings at the rigid pendulum's sqrt(3 g / 2 L) (2.9e-5)."""
+    chain = np.array([2.404826, 5.520078]) / 2 * math.sqrt(G)
+    errors = [np.abs(hanging_frequencies(gamma, 40)[:2] / chain - 1) for gamma in (1e3, 1e4, 1e5)]
+    assert np.all(np.diff(errors, axis=0) < 0)  # closer to the chain as EI falls
+    assert errors[-1][0] < 5e-5 and errors[-1][1] < 5e-3
+    rod = hanging_frequencies(1e-3, 5)[0]
+    assert rod == pytest.approx(math.sqrt(1.5 * G), rel=1e-4)
+
+
+def total_energy(res):
+    return (res["energy_kinetic"] + res["energy_strain"] + res["energy_gravity"]).values
+
+
+def test_energy_is_conserved_and_balanced_with_the_quadratic_strain():
+    """A soft beam (E / 10: stretched and bent by its swing) at constant length with
+    rho_inf = 1 conserves energy to the O(h^2) drift; paid out at 0.1 m/s the balance
+    with the root flux (nonlinear strain energy carried through the root) closes to O(h^2)."""
+    drifts, mismatch = [], []
+    for h in (1e-3, 5e-4):
+        common = {
+            "beam": {"strain": "quadratic", "youngs_modulus": 2e7},
+            "solver": {"step": h, "rho_inf": 1.0, "t_end": 1.0},
+            "output": {"interval": h, "snapshots": []},
+        }
+        still = simulate(scenario("spaghetti", length_profile={"rate": 0.0}, **common))
+        e = total_energy(still)
+        drifts.append(np.max(np.abs(e - e[0])) / np.max(still["energy_kinetic"].values))
+        fed = simulate(scenario("spaghetti", **common))
+        e = total_energy(fed)
+        p = fed["power_feed"].values
+        t = fed["time"].values
+        work = np.concatenate([[0.0], np.cumsum(0.5 * (p[1:] + p[:-1]) * np.diff(t))])
+        mismatch.append(np.max(np.abs(e - e[0] - work)))
+        assert np.max(np.abs(e - e[0])) > 1.0
+    assert drifts[0] < 1e-5
+    assert 3.0 < drifts[0] / drifts[1] < 5.0
+    assert mismatch[0] < 3e-5
+    assert 3.0 < mismatch[0] / mismatch[1] < 5.0
