@@ -26,7 +26,15 @@ import numpy as np
 from ..jit import ensure_fresh, kernel
 from ..model import BeamModel, TipBody, TipMass
 from .components import beam as beam_component
-from .components.base import N_BEAM_VECTORS, TD_L, TD_LD, TD_LDD, TD_SUPPORT, Workspace
+from .components.base import (
+    N_BEAM_VECTORS,
+    TD_L,
+    TD_LD,
+    TD_LDD,
+    TD_SUPPORT,
+    ForceScratch,
+    Workspace,
+)
 from .components.beam import BeamOperators, beam_residual, beam_tangent, pack_beam
 from .components.profiles import ProfileSet, encode_profiles, profile_eval
 from .components.support import SupportOperators, support_time_data
@@ -66,6 +74,15 @@ _FRAME_NAMES = {
 }
 
 
+class Components(NamedTuple):
+    """The components' operators (inactive ones carry ``active = False``)."""
+
+    beam: BeamOperators
+    tip_mass: TipMassOperators
+    tip_body: TipBodyOperators
+    tip_load: TipLoadOperators
+
+
 class CompiledSystem(NamedTuple):
     """Everything the kernels need about one assembled system, as plain arrays.
 
@@ -86,8 +103,10 @@ class CompiledSystem(NamedTuple):
         q indices not prescribed by the support.
     length : ProfileSet
         L(t) (m), one profile.
-    support, beam, tip_mass, tip_body, tip_load
-        The components' operators (inactive ones carry ``active = False``).
+    support : SupportOperators
+        The prescribed coordinates.
+    components : Components
+        The operators of the components that add to F.
     """
 
     n_coordinates: int
@@ -101,10 +120,7 @@ class CompiledSystem(NamedTuple):
     free: np.ndarray
     length: ProfileSet
     support: SupportOperators
-    beam: BeamOperators
-    tip_mass: TipMassOperators
-    tip_body: TipBodyOperators
-    tip_load: TipLoadOperators
+    components: Components
 
 
 # --------------------------------------------------------------------------
@@ -124,28 +140,28 @@ def evaluate_time(cs: CompiledSystem, t: float, td: np.ndarray) -> int:
 
 @kernel
 def system_residual(
-    cs: CompiledSystem,
+    comp: Components,
     t: float,
     td: np.ndarray,
     q: np.ndarray,
     v: np.ndarray,
     a: np.ndarray,
-    ws: Workspace,
+    fs: ForceScratch,
 ) -> None:
-    """F(t, q, v, a) (without constraint forces) into ``ws.res``: every component's share."""
-    ws.res[:] = 0.0
-    beam_residual(cs.beam, t, td, q, v, a, ws)
-    if cs.tip_mass.active:
-        tip_mass_residual(cs.tip_mass, t, td, q, v, a, ws)
-    if cs.tip_body.active:
-        tip_body_residual(cs.tip_body, t, td, q, v, a, ws)
-    if cs.tip_load.active:
-        tip_load_residual(cs.tip_load, t, td, q, v, a, ws)
+    """F(t, q, v, a) (without constraint forces) into ``fs.res``: every component's share."""
+    fs.res[:] = 0.0
+    beam_residual(comp.beam, t, td, q, v, a, fs)
+    if comp.tip_mass.active:
+        tip_mass_residual(comp.tip_mass, t, td, q, v, a, fs)
+    if comp.tip_body.active:
+        tip_body_residual(comp.tip_body, t, td, q, v, a, fs)
+    if comp.tip_load.active:
+        tip_load_residual(comp.tip_load, t, td, q, v, a, fs)
 
 
 @kernel
 def system_tangent(
-    cs: CompiledSystem,
+    comp: Components,
     t: float,
     td: np.ndarray,
     q: np.ndarray,
@@ -154,23 +170,23 @@ def system_tangent(
     cq: float,
     cv: float,
     ca: float,
-    ws: Workspace,
+    fs: ForceScratch,
 ) -> None:
-    """cq dF/dq + cv dF/dv + ca dF/da into the bordered Jacobian of ``ws``.
+    """cq dF/dq + cv dF/dv + ca dF/da into the bordered Jacobian of ``fs``.
 
     Must follow :func:`system_residual` with the same arguments.
     """
-    ws.jee[:] = 0.0
-    ws.jeb[:] = 0.0
-    ws.jbe[:] = 0.0
-    ws.jbb[:] = 0.0
-    beam_tangent(cs.beam, t, td, q, v, a, cq, cv, ca, ws)
-    if cs.tip_mass.active:
-        tip_mass_tangent(cs.tip_mass, t, td, q, v, a, cq, cv, ca, ws)
-    if cs.tip_body.active:
-        tip_body_tangent(cs.tip_body, t, td, q, v, a, cq, cv, ca, ws)
-    if cs.tip_load.active:
-        tip_load_tangent(cs.tip_load, t, td, q, v, a, cq, cv, ca, ws)
+    fs.jee[:] = 0.0
+    fs.jeb[:] = 0.0
+    fs.jbe[:] = 0.0
+    fs.jbb[:] = 0.0
+    beam_tangent(comp.beam, t, td, q, v, a, cq, cv, ca, fs)
+    if comp.tip_mass.active:
+        tip_mass_tangent(comp.tip_mass, t, td, q, v, a, cq, cv, ca, fs)
+    if comp.tip_body.active:
+        tip_body_tangent(comp.tip_body, t, td, q, v, a, cq, cv, ca, fs)
+    if comp.tip_load.active:
+        tip_load_tangent(comp.tip_load, t, td, q, v, a, cq, cv, ca, fs)
 
 
 @kernel
@@ -189,10 +205,11 @@ def solve_iteration(cs: CompiledSystem, ws: Workspace) -> int:
     nb = border.size
     kb = cs.half_bandwidth
     rhs, sol = ws.rhs, ws.sol
+    fs = ws.forces
     if cs.banded:
         # unknowns ordered [elastic, border coordinates, multipliers]
         xs = ws.xs
-        lu, jee = ws.lu, ws.jee
+        lu, jee = ws.lu, fs.jee
         for i in range(ne):
             for kk in range(lu.shape[1]):
                 lu[i, kk] = jee[i, kk]
@@ -200,7 +217,7 @@ def solve_iteration(cs: CompiledSystem, ws: Workspace) -> int:
         ecc[:, :] = 0.0
         for r in range(nb):
             for col in range(nb):
-                ecc[r, col] = ws.jbb[r, col]
+                ecc[r, col] = fs.jbb[r, col]
             for l in range(nc):
                 if presc[l] == border[r]:
                     ecc[r, nb + l] = 1.0
@@ -211,7 +228,7 @@ def solve_iteration(cs: CompiledSystem, ws: Workspace) -> int:
             xs[ne + r] = rhs[border[r]]
         for l in range(nc):
             xs[ne + nb + l] = rhs[nq + l]
-        status = bordered_solve(ws.lu, kb, ws.jeb, ws.jbe, ecc, xs, sol, ws.z, ws.schur, ws.piv)
+        status = bordered_solve(ws.lu, kb, fs.jeb, fs.jbe, ecc, xs, sol, ws.z, ws.schur, ws.piv)
         if status != SOLVE_OK:
             return status
         # sol holds the bordered-order solution: reorder through xs
@@ -229,14 +246,14 @@ def solve_iteration(cs: CompiledSystem, ws: Workspace) -> int:
     nw = 2 * kb + 1
     for i in range(ne):
         for kk in range(max(0, kb - i), min(nw, kb + ne - i)):
-            d[e0 + i, e0 + i + kk - kb] = ws.jee[i, kk]
+            d[e0 + i, e0 + i + kk - kb] = fs.jee[i, kk]
         for col in range(nb):
-            d[e0 + i, border[col]] = ws.jeb[i, col]
+            d[e0 + i, border[col]] = fs.jeb[i, col]
     for r in range(nb):
         for j in range(ne):
-            d[border[r], e0 + j] = ws.jbe[r, j]
+            d[border[r], e0 + j] = fs.jbe[r, j]
         for col in range(nb):
-            d[border[r], border[col]] = ws.jbb[r, col]
+            d[border[r], border[col]] = fs.jbb[r, col]
     for l in range(nc):
         d[presc[l], nq + l] = 1.0
         d[nq + l, presc[l]] = 1.0
@@ -267,10 +284,10 @@ def solve_accelerations(
     """
     nq = cs.n_coordinates
     nc = cs.n_multipliers
-    system_residual(cs, t, td, q, v, zero, ws)
-    system_tangent(cs, t, td, q, v, zero, 0.0, 0.0, 1.0, ws)
+    system_residual(cs.components, t, td, q, v, zero, ws.forces)
+    system_tangent(cs.components, t, td, q, v, zero, 0.0, 0.0, 1.0, ws.forces)
     for i in range(nq):
-        ws.rhs[i] = -ws.res[i]
+        ws.rhs[i] = -ws.forces.res[i]
     for l in range(nc):
         ws.rhs[nq + l] = td[TD_SUPPORT + 2 * nc + l]
     return solve_iteration(cs, ws)
@@ -361,10 +378,7 @@ def _pack(model: BeamModel, integrals: ShapeIntegrals, coords: CoordinateMap) ->
         free=free,
         length=encode_profiles([model.length]),
         support=SupportOperators(prescribed, encode_profiles(profiles)),
-        beam=beam_ops,
-        tip_mass=tip_mass,
-        tip_body=tip_body,
-        tip_load=tip_load,
+        components=Components(beam_ops, tip_mass, tip_body, tip_load),
     )
 
 
@@ -377,8 +391,7 @@ def workspace(cs: CompiledSystem) -> Workspace:
     nq, nc = cs.n_coordinates, cs.n_multipliers
     nbt = nb + nc
     nd = 0 if cs.banded else nq + nc
-    return Workspace(
-        td=np.zeros(TD_SUPPORT + 3 * nc),
+    forces = ForceScratch(
         res=np.zeros(nq),
         jee=np.zeros((ne, w)),
         jeb=np.zeros((ne, nb)),
@@ -386,9 +399,13 @@ def workspace(cs: CompiledSystem) -> Workspace:
         jbb=np.zeros((nb, nb)),
         beam_vec=np.zeros((N_BEAM_VECTORS, m)),
         beam_scal=np.zeros(4),
-        tip_d=np.zeros((2, max(cs.tip_mass.point.index.size, 1))),
+        tip_d=np.zeros((2, max(cs.components.tip_mass.point.index.size, 1))),
         tip_b=np.zeros((2, nb)),
         tip_scal=np.zeros(8),
+    )
+    return Workspace(
+        td=np.zeros(TD_SUPPORT + 3 * nc),
+        forces=forces,
         lu=np.zeros((ne, w)),
         z=np.zeros((ne, nb + 1)),
         ecc=np.zeros((nbt, nbt)),
@@ -409,10 +426,10 @@ def dense_jacobian(cs: CompiledSystem, ws: Workspace) -> np.ndarray:
     elastic = np.arange(e0, e0 + ne)
     for i in range(ne):
         lo, hi = max(0, kb - i), min(2 * kb + 1, kb + ne - i)
-        out[e0 + i, e0 + i - kb + lo : e0 + i - kb + hi] = ws.jee[i, lo:hi]
-    out[np.ix_(elastic, border)] = ws.jeb
-    out[np.ix_(border, elastic)] = ws.jbe
-    out[np.ix_(border, border)] = ws.jbb
+        out[e0 + i, e0 + i - kb + lo : e0 + i - kb + hi] = ws.forces.jee[i, lo:hi]
+    out[np.ix_(elastic, border)] = ws.forces.jeb
+    out[np.ix_(border, elastic)] = ws.forces.jbe
+    out[np.ix_(border, border)] = ws.forces.jbb
     return out
 
 
@@ -526,11 +543,11 @@ class AssembledSystem:
         cs, ws = self.compiled, self._ws
         td = self.time_data(t, ws)
         q, v, a = (np.ascontiguousarray(x, dtype=float) for x in (q, v, a))
-        system_residual(cs, float(t), td, q, v, a, ws)
+        system_residual(cs.components, float(t), td, q, v, a, ws.forces)
         out = Forces(
-            ws.res.copy(),
-            tip_force=ws.tip_scal[:2].copy(),
-            beam_g0=float(ws.beam_vec[beam_component.G_ROW, 0]),
+            ws.forces.res.copy(),
+            tip_force=ws.forces.tip_scal[:2].copy(),
+            beam_g0=float(ws.forces.beam_vec[beam_component.G_ROW, 0]),
         )
         if not jacobian:
             return out
@@ -538,7 +555,7 @@ class AssembledSystem:
         for name, (cq, cv, ca) in weights.items():
             if jacobian == "mass" and name != "da":
                 continue
-            system_tangent(cs, float(t), td, q, v, a, cq, cv, ca, ws)
+            system_tangent(cs.components, float(t), td, q, v, a, cq, cv, ca, ws.forces)
             setattr(out, name, dense_jacobian(cs, ws))
         return out
 
@@ -574,7 +591,7 @@ class AssembledSystem:
         cs = self.compiled
         feed = beam_component.feed_power(
             self.integrals,
-            cs.beam.constants,
+            cs.components.beam.constants,
             length,
             (q[ith], v[ith], a[ith]),
             (q[ir], v[ir], a[ir]),
@@ -582,7 +599,7 @@ class AssembledSystem:
             f.beam_g0,
             model.beam.strain,
         )
-        if cs.tip_mass.active or cs.tip_body.active:
+        if cs.components.tip_mass.active or cs.components.tip_body.active:
             feed += Ld * float(f.tip_force[0])
         load = 0.0
         if model.tip_load is not None:
@@ -594,7 +611,7 @@ class AssembledSystem:
                 force_body = np.array([c * fx + s * fy, -s * fx + c * fy])
             load, share = load_power(
                 np.asarray(self.integrals.tip),
-                cs.tip_load.slope,
+                cs.components.tip_load.slope,
                 force_body,
                 torque,
                 (L, Ld),
@@ -604,7 +621,9 @@ class AssembledSystem:
                 v[ie],
             )
             feed += share
-        damping = beam_component.damping_power(self.integrals, cs.beam.constants, L, v[ie])
+        damping = beam_component.damping_power(
+            self.integrals, cs.components.beam.constants, L, v[ie]
+        )
         support = float(-lam @ np.asarray(v)[self.prescribed])
         total = feed + support + load - damping
         return {

@@ -242,11 +242,11 @@ def _attempt(
     max_newton = io[_MAX_NEWTON]
     cq = 1.0 / beta_p
     cv = gamma_p / beta_p
-    res, rhs, sol = ws.res, ws.rhs, ws.sol
+    res, rhs, sol = ws.forces.res, ws.rhs, ws.sol
     previous_norm = math.inf
     for iteration in range(1, max_newton + 1):
-        system_residual(cs, t1, td, q1, v1, a1, ws)
-        system_tangent(cs, t1, td, q1, v1, a1, cq, cv, 1.0, ws)
+        system_residual(cs.components, t1, td, q1, v1, a1, ws.forces)
+        system_tangent(cs.components, t1, td, q1, v1, a1, cq, cv, 1.0, ws.forces)
         counts[_RESIDUALS] += 1
         counts[_JACOBIANS] += 1
         for i in range(nq):

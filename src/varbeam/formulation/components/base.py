@@ -13,7 +13,15 @@ from typing import NamedTuple
 
 import numpy as np
 
-__all__ = ["N_BEAM_VECTORS", "TD_L", "TD_LD", "TD_LDD", "TD_SUPPORT", "Workspace"]
+__all__ = [
+    "N_BEAM_VECTORS",
+    "TD_L",
+    "TD_LD",
+    "TD_LDD",
+    "TD_SUPPORT",
+    "ForceScratch",
+    "Workspace",
+]
 
 # time data: L, dL/dt, d2L/dt2, then the prescribed values b, rates, accelerations
 TD_L, TD_LD, TD_LDD, TD_SUPPORT = 0, 1, 2, 3
@@ -22,10 +30,13 @@ TD_L, TD_LD, TD_LDD, TD_SUPPORT = 0, 1, 2, 3
 N_BEAM_VECTORS = 15
 
 
-class Workspace(NamedTuple):
-    """Preallocated scratch arrays of the kernels of one system (kernels allocate nothing)."""
+class ForceScratch(NamedTuple):
+    """What the component kernels write: F, its bordered tangent and their scratch.
 
-    td: np.ndarray  # (3 + 3 nc,) time data
+    Kept apart from the solver's arrays so that a kernel call passes only these (a
+    NamedTuple argument is passed array by array).
+    """
+
     res: np.ndarray  # (nq,) residual F
     jee: np.ndarray  # (ne, 2 kb + 1) combined Jacobian, elastic block (band)
     jeb: np.ndarray  # (ne, nb) elastic rows, border columns
@@ -36,6 +47,13 @@ class Workspace(NamedTuple):
     tip_d: np.ndarray  # (2, ntip) tip force derivative at the tip's elastic columns
     tip_b: np.ndarray  # (2, nb) tip force derivative at the border columns
     tip_scal: np.ndarray  # (8,) tip force and position (post-processing reads them)
+
+
+class Workspace(NamedTuple):
+    """Preallocated scratch arrays of the kernels of one system (kernels allocate nothing)."""
+
+    td: np.ndarray  # (3 + 3 nc,) time data
+    forces: ForceScratch
     lu: np.ndarray  # (ne, 2 kb + 1) banded LU factors
     z: np.ndarray  # (ne, nb + 1) B^-1 [Jeb, r_e]
     ecc: np.ndarray  # (nbt, nbt) border block with the constraint rows

@@ -41,7 +41,7 @@ from ...jit import kernel
 from ..operators import AugmentedOperator, BandMatrix
 from ..shape_functions import gauss_points
 from ..shape_integrals import ShapeIntegrals
-from .base import TD_L, TD_LD, TD_LDD, Workspace
+from .base import TD_L, TD_LD, TD_LDD, ForceScratch
 
 __all__ = [
     "G_ROW",
@@ -263,7 +263,7 @@ def _quadratic_axial_tangent(op: BeamOperators, L: float, et: np.ndarray, cq: fl
                     jee[row, kb + c - r] += scale * (B[r] * B[c] + geo * h[r] * h[c])
 
 
-@kernel
+@kernel(inline=True)
 def beam_residual(
     op: BeamOperators,
     t: float,
@@ -271,7 +271,7 @@ def beam_residual(
     q: np.ndarray,
     v: np.ndarray,
     a: np.ndarray,
-    ws: Workspace,
+    ws: ForceScratch,
 ) -> None:
     """Add the beam's generalized forces F(q, v, a) at time t (s) to ``ws.res``.
 
@@ -305,6 +305,7 @@ def beam_residual(
     kbc = ei / L**3.0
     kac = ea / L
     linear = op.strain == STRAIN_LINEAR
+    kac_elastic = kac if linear else 0.0
 
     et[0], etd[0], etdd[0] = L, Ld, Ldd
     for i in range(ne):
@@ -403,7 +404,7 @@ def beam_residual(
             )
             kij = kbc * stiff[0, i, kk] + kac * stiff[1, i, kk]
             # with the quadratic strain the axial strain force comes from the element loop
-            ke += (kij if linear else kbc * stiff[0, i, kk]) * et[ja]
+            ke += (kbc * stiff[0, i, kk] + kac_elastic * stiff[1, i, kk]) * et[ja]
             ked += kij * etd[ja]
             med += bm * etd[ja]
         G[r] = gi
@@ -423,7 +424,7 @@ def beam_residual(
     sc[0], sc[1], sc[2], sc[3] = p0, p1, ab0x, ab0y
 
 
-@kernel
+@kernel(inline=True)
 def beam_tangent(
     op: BeamOperators,
     t: float,
@@ -434,7 +435,7 @@ def beam_tangent(
     cq: float,
     cv: float,
     ca: float,
-    ws: Workspace,
+    ws: ForceScratch,
 ) -> None:
     """Add cq dF/dq + cv dF/dv + ca dF/da of the beam to the bordered Jacobian in ``ws``.
 
@@ -512,8 +513,10 @@ def beam_tangent(
     wg2 = mu * s_g2
     ws = mu * s_de
     wg1j = mu * s_d1
+    # elastic and damping stiffness weights; for the linear strain exactly wk K (x + 0 = x)
     wk = cq + cv * dstiff
-    wd = cv * dstiff
+    w_el = wk if linear else cq
+    w_damp = 0.0 if linear else cv * dstiff
     mca = mu * ca
     for i in range(ne):
         r = 1 + i
@@ -542,12 +545,8 @@ def beam_tangent(
                 + wg2 * bt2
                 + ws * bs
                 + wg1j * btr
-                + (
-                    wk * (kbc * stiff[0, i, kk] + kac * stiff[1, i, kk])
-                    if linear
-                    else cq * (kbc * stiff[0, i, kk] + kac_elastic * stiff[1, i, kk])
-                    + wd * (kbc * stiff[0, i, kk] + kac * stiff[1, i, kk])
-                )
+                + w_el * (kbc * stiff[0, i, kk] + kac_elastic * stiff[1, i, kk])
+                + w_damp * (kbc * stiff[0, i, kk] + kac * stiff[1, i, kk])
             )
             acc += bm * c2al[ja] + bs * c2de[ja] + btr * c2d1[ja]
             accz += -bs * c2al[ja] + bm * c2de[ja] + bt * c2d1[ja]

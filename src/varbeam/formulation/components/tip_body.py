@@ -18,7 +18,7 @@ from typing import NamedTuple
 import numpy as np
 
 from ...jit import kernel
-from .base import Workspace
+from .base import ForceScratch
 from .tip_point import (
     TipPoint,
     apply_tip_force,
@@ -69,7 +69,7 @@ def tip_body_residual(
     q: np.ndarray,
     v: np.ndarray,
     a: np.ndarray,
-    ws: Workspace,
+    ws: ForceScratch,
 ) -> None:
     """Add the tip body's generalized forces (beam rows and its own ``tip.phi`` row)."""
     ut0, ut1, f0, f1, ep0, ep1 = _tip_body_force(op, td, q, v, a)
@@ -89,7 +89,7 @@ def tip_body_tangent(
     cq: float,
     cv: float,
     ca: float,
-    ws: Workspace,
+    ws: ForceScratch,
 ) -> None:
     """Add the tip body's cq dF/dq + cv dF/dv + ca dF/da."""
     ut0, ut1, f0, f1, ep0, ep1 = _tip_body_force(op, td, q, v, a)

@@ -18,7 +18,7 @@ from typing import NamedTuple
 import numpy as np
 
 from ...jit import kernel
-from .base import TD_L, Workspace
+from .base import TD_L, ForceScratch
 from .profiles import ProfileSet, profile_eval
 from .tip_point import TipPoint, apply_tip_force, apply_tip_force_tangent, tip_acceleration
 
@@ -41,9 +41,15 @@ class TipLoadOperators(NamedTuple):
 @kernel(inline=True)
 def tip_load_values(op: TipLoadOperators, t: float, theta: float) -> tuple[float, float, float]:
     """(f x, f y, M): the load as a body-frame tip force *against* the motion (N), torque."""
-    fx, _, _, _ = profile_eval(op.profiles, 0, t)
-    fy, _, _, _ = profile_eval(op.profiles, 1, t)
-    torque, _, _, _ = profile_eval(op.profiles, 2, t)
+    values = (0.0, 0.0, 0.0)
+    for j in range(3):  # a loop index, not literals: one compiled profile_eval
+        f, _, _, _ = profile_eval(op.profiles, j, t)
+        values = (
+            (f, values[1], values[2])
+            if j == 0
+            else ((values[0], f, values[2]) if j == 1 else (values[0], values[1], f))
+        )
+    fx, fy, torque = values
     if op.body_frame:
         return -fx, -fy, torque
     c = math.cos(theta)
@@ -59,7 +65,7 @@ def tip_load_residual(
     q: np.ndarray,
     v: np.ndarray,
     a: np.ndarray,
-    ws: Workspace,
+    ws: ForceScratch,
 ) -> None:
     """Add the load's generalized forces (minus its virtual work) at time t (s)."""
     ut0, ut1, _, _ = tip_acceleration(op.point, td, q, v, a)
@@ -83,7 +89,7 @@ def tip_load_tangent(
     cq: float,
     cv: float,
     ca: float,
-    ws: Workspace,
+    ws: ForceScratch,
 ) -> None:
     """Add the load's tangent: only its geometry depends on q (an inertial force turns
     with theta in the body frame: d(A^T F)/dtheta = -J A^T F)."""

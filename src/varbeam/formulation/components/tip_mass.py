@@ -11,7 +11,7 @@ from typing import NamedTuple
 import numpy as np
 
 from ...jit import kernel
-from .base import Workspace
+from .base import ForceScratch
 from .tip_point import (
     TipPoint,
     apply_tip_force,
@@ -39,7 +39,7 @@ def tip_mass_residual(
     q: np.ndarray,
     v: np.ndarray,
     a: np.ndarray,
-    ws: Workspace,
+    ws: ForceScratch,
 ) -> None:
     """Add the point mass's generalized forces; its body-frame force goes to ``ws.tip_scal``."""
     ut0, ut1, at0, at1 = tip_acceleration(op.point, td, q, v, a)
@@ -60,7 +60,7 @@ def tip_mass_tangent(
     cq: float,
     cv: float,
     ca: float,
-    ws: Workspace,
+    ws: ForceScratch,
 ) -> None:
     """Add the point mass's cq dF/dq + cv dF/dv + ca dF/da."""
     ut0, ut1, at0, at1 = tip_acceleration(op.point, td, q, v, a)

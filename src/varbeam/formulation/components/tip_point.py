@@ -23,7 +23,7 @@ from typing import NamedTuple
 import numpy as np
 
 from ...jit import kernel
-from .base import TD_L, TD_LD, TD_LDD, Workspace
+from .base import TD_L, TD_LD, TD_LDD, ForceScratch
 
 __all__ = [
     "TipPoint",
@@ -205,7 +205,7 @@ def apply_tip_force_tangent(
     cq: float,
     tipd: np.ndarray,
     tipb: np.ndarray,
-    ws: Workspace,
+    ws: ForceScratch,
 ) -> None:
     """Add the tangent of :func:`apply_tip_force`, given the force's own derivatives
     (``tipd``: elastic columns at ``tp.index``, ``tipb``: border columns)."""
