@@ -154,7 +154,8 @@ def parse_modes(text: str) -> tuple[int, int]:
     return bending, axial
 
 
-def _load(name_or_file: str, modes: str | None, strict: bool = False):
+def _load(name_or_file: str, modes: str | None, strict: bool = False, strain: str | None = None):
+    from . import modified
     from .scenario import ScenarioError, load_scenario, unit_warnings
     from .simulation import with_modes
 
@@ -162,6 +163,10 @@ def _load(name_or_file: str, modes: str | None, strict: bool = False):
     problems = unit_warnings(scenario) if strict else []
     if problems:
         raise ScenarioError("; ".join(problems) + " (refused by --strict)")
+    if strain is not None:
+        if strain not in ("linear", "quadratic"):
+            raise ValueError(f"--strain must be 'linear' or 'quadratic', got '{strain}'")
+        scenario = modified(scenario, {"beam.strain": strain})
     if modes is not None:
         scenario = with_modes(scenario, *parse_modes(modes))
     return scenario
@@ -274,6 +279,10 @@ def run(
     ] = None,
     flush_every: FlushOption = 5.0,
     strict: StrictOption = False,
+    strain: Annotated[
+        str | None,
+        typer.Option("--strain", help="override beam.strain: linear (the paper's) | quadratic"),
+    ] = None,
     debug: DebugOption = False,
 ) -> None:
     """Run a scenario and write its results."""
@@ -284,7 +293,7 @@ def run(
         try:
             if flush_every <= 0.0:
                 raise ValueError(f"--flush-every must be > 0 s, got {flush_every}")
-            sc = _load(scenario, modes, strict)
+            sc = _load(scenario, modes, strict, strain)
             check_destinations(output, csv, plot)
             result = _with_progress(
                 sc.name or "run",

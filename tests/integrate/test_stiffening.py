@@ -245,3 +245,31 @@ def test_energy_is_conserved_and_balanced_with_the_quadratic_strain():
     assert 3.0 < drifts[0] / drifts[1] < 5.0
     assert mismatch[0] < 3e-5
     assert 3.0 < mismatch[0] / mismatch[1] < 5.0
+
+
+def test_crane_hoist_follows_the_rigid_variable_length_pendulum():
+    """crane-hoist: a 10 mm wire hoists 200 kg from 5 m to 1 m in 8 s (default settings).
+    The wire is taut and nearly inextensible (stretch T L / EA = 0.6 mm), so the line
+    from the pin to the tip follows the rigid pendulum with a tip mass: measured within
+    6.0e-4 rad over the run, the swing growing from 10 to 33.88 degrees in both. The
+    root tangent theta differs by up to 4 mrad: the wire bends in a boundary layer of
+    width sqrt(EI / T) = 0.23 m at the clamp. The linear strain cannot hang the hook at
+    all (the tension does not stiffen it): that run stops as diverging."""
+    from tests.integrate.rigid_models import rigid_pendulum
+    from varbeam import modified
+    from varbeam.scenario import load_scenario
+
+    sc = load_scenario("crane-hoist")
+    res = simulate(sc)
+    assert res.complete
+    t, theta = res["time"].values, res["theta"].values
+    model = sc.to_model()
+    rigid = rigid_pendulum(theta[0], model.length.evaluate, t, model.beam.mass_per_length, G, 200)
+    chord = np.arctan2(res["tip_y"].values, res["tip_x"].values)
+    assert np.max(np.abs(chord - rigid["theta"])) < 1e-3
+    swing = np.degrees(np.max(np.abs(rigid["theta"] + np.pi / 2)))
+    assert swing == pytest.approx(33.88, abs=0.01)
+    assert np.degrees(np.max(np.abs(chord + np.pi / 2))) == pytest.approx(swing, abs=0.05)
+    short = {"beam.strain": "linear", "solver.t_end": 1.0, "output.snapshots": [0.0]}
+    linear = simulate(modified(sc, short))
+    assert not linear.complete and "diverging" in linear.message

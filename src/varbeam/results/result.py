@@ -345,6 +345,7 @@ def build_result(
     stats = raw.stats
     base_attrs = {
         "model": system.label,
+        "strain": system.model.beam.strain,
         "degrees_of_freedom": int(system.n_coordinates),
         "elastic_coordinates": int(system.n_elastic),
         "integration_wall_time_s": float(raw.wall_time),
