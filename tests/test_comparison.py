@@ -58,6 +58,7 @@ length = 0.5
 density = 2000.0
 youngs_modulus = 2.0e8
 radius = 0.03
+strain = "linear"
 [length_profile]
 rate = -1.0
 min_length = 0.3

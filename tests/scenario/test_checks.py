@@ -114,7 +114,9 @@ def test_cli_warns_once_per_key_and_strict_refuses(tmp_path):
 def test_compare_prints_the_warning_once(tmp_path):
     path = tmp_path / "soft.toml"
     path.write_text(
-        BEAM.format(length=1.0, e=2.0e8, radius=0.3) + "[solver]\nt_end = 0.05\nstep = 1e-3\n"
+        # Craig-Bampton models need the linear strain (the quadratic one is full-model only)
+        BEAM.format(length=1.0, e=2.0e8, radius=0.3)
+        + 'strain = "linear"\n[solver]\nt_end = 0.05\nstep = 1e-3\n'
     )
     res = runner.invoke(
         app,

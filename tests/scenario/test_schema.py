@@ -190,7 +190,8 @@ def test_with_modes_keeps_its_behaviour():
         1,
     )
     cut = parse_scenario(
-        MINIMAL + '[reduction]\nmethod = "craig-bampton"\ncutoff_frequency = 200.0\n'
+        MINIMAL.replace("[beam]", '[beam]\nstrain = "linear"')
+        + '[reduction]\nmethod = "craig-bampton"\ncutoff_frequency = 200.0\n'
     )
     assert with_modes(cut, 3).reduction.cutoff_frequency is None
 
