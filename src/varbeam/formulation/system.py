@@ -55,6 +55,7 @@ __all__ = [
     "AssembledSystem",
     "CompiledSystem",
     "Forces",
+    "SolverLayout",
     "assemble",
     "evaluate_time",
     "solve_accelerations",
@@ -83,8 +84,8 @@ class Components(NamedTuple):
     tip_load: TipLoadOperators
 
 
-class CompiledSystem(NamedTuple):
-    """Everything the kernels need about one assembled system, as plain arrays.
+class SolverLayout(NamedTuple):
+    """The structure of the iteration matrix (what the linear solve needs).
 
     Attributes
     ----------
@@ -96,9 +97,31 @@ class CompiledSystem(NamedTuple):
         Solve the iteration matrix in bordered banded form (full model) or densely.
     e0 : int
         q index of the first elastic coordinate.
-    border, border_position : ndarray of int
-        q indices of the border coordinates; position in ``border`` per q index (-1
-        for the elastic ones).
+    border : ndarray of int
+        q indices of the border coordinates.
+    prescribed : ndarray of int
+        q indices of the constrained coordinates (one multiplier each).
+    """
+
+    n_coordinates: int
+    n_multipliers: int
+    n_elastic: int
+    half_bandwidth: int
+    banded: bool
+    e0: int
+    border: np.ndarray
+    prescribed: np.ndarray
+
+
+class CompiledSystem(NamedTuple):
+    """Everything the kernels need about one assembled system, as plain arrays.
+
+    Attributes
+    ----------
+    layout : SolverLayout
+        Sizes and the bordered structure.
+    border_position : ndarray of int
+        Position in ``layout.border`` per q index (-1 for the elastic ones).
     free : ndarray of int
         q indices not prescribed by the support.
     length : ProfileSet
@@ -109,13 +132,7 @@ class CompiledSystem(NamedTuple):
         The operators of the components that add to F.
     """
 
-    n_coordinates: int
-    n_multipliers: int
-    n_elastic: int
-    half_bandwidth: int
-    banded: bool
-    e0: int
-    border: np.ndarray
+    layout: SolverLayout
     border_position: np.ndarray
     free: np.ndarray
     length: ProfileSet
@@ -127,13 +144,13 @@ class CompiledSystem(NamedTuple):
 # system kernels
 # --------------------------------------------------------------------------
 @kernel
-def evaluate_time(cs: CompiledSystem, t: float, td: np.ndarray) -> int:
+def evaluate_time(length: ProfileSet, support: SupportOperators, t: float, td: np.ndarray) -> int:
     """Time data at t (s): L, L', L'' and the support's b, b', b'' into ``td``."""
-    L, Ld, Ldd, ok = profile_eval(cs.length, 0, t)
+    L, Ld, Ldd, ok = profile_eval(length, 0, t)
     td[TD_L], td[TD_LD], td[TD_LDD] = L, Ld, Ldd
     if not ok:
         return LENGTH_UNDEFINED
-    if not support_time_data(cs.support, t, td):
+    if not support_time_data(support, t, td):
         return SUPPORT_UNDEFINED
     return TIME_OK
 
@@ -190,23 +207,23 @@ def system_tangent(
 
 
 @kernel
-def solve_iteration(cs: CompiledSystem, ws: Workspace) -> int:
+def solve_iteration(lay: SolverLayout, ws: Workspace) -> int:
     """Solve [[J, C_q^T], [C_q, 0]] x = ``ws.rhs`` with J the Jacobian held in ``ws``.
 
     The right-hand side and the solution ``ws.sol`` are in q order, then the
     constraint rows. Returns a status of :mod:`.linalg`.
     """
-    ne = cs.n_elastic
-    nq = cs.n_coordinates
-    nc = cs.n_multipliers
-    e0 = cs.e0
-    border = cs.border
-    presc = cs.support.index
+    ne = lay.n_elastic
+    nq = lay.n_coordinates
+    nc = lay.n_multipliers
+    e0 = lay.e0
+    border = lay.border
+    presc = lay.prescribed
     nb = border.size
-    kb = cs.half_bandwidth
+    kb = lay.half_bandwidth
     rhs, sol = ws.rhs, ws.sol
     fs = ws.forces
-    if cs.banded:
+    if lay.banded:
         # unknowns ordered [elastic, border coordinates, multipliers]
         xs = ws.xs
         lu, jee = ws.lu, fs.jee
@@ -282,15 +299,15 @@ def solve_accelerations(
     (``zero``, a zero vector passed in because kernels do not allocate) and the mass
     Jacobian give the index-1 solve. ``td`` must hold the time data at t.
     """
-    nq = cs.n_coordinates
-    nc = cs.n_multipliers
+    nq = cs.layout.n_coordinates
+    nc = cs.layout.n_multipliers
     system_residual(cs.components, t, td, q, v, zero, ws.forces)
     system_tangent(cs.components, t, td, q, v, zero, 0.0, 0.0, 1.0, ws.forces)
     for i in range(nq):
         ws.rhs[i] = -ws.forces.res[i]
     for l in range(nc):
         ws.rhs[nq + l] = td[TD_SUPPORT + 2 * nc + l]
-    return solve_iteration(cs, ws)
+    return solve_iteration(cs.layout, ws)
 
 
 # --------------------------------------------------------------------------
@@ -366,7 +383,7 @@ def _pack(model: BeamModel, integrals: ShapeIntegrals, coords: CoordinateMap) ->
         np.nonzero(slope[1:] != 0.0)[0].astype(np.int64),
         point,
     )
-    return CompiledSystem(
+    layout = SolverLayout(
         n_coordinates=int(nq),
         n_multipliers=int(prescribed.size),
         n_elastic=int(ne),
@@ -374,6 +391,10 @@ def _pack(model: BeamModel, integrals: ShapeIntegrals, coords: CoordinateMap) ->
         banded=bool(banded),
         e0=int(e0),
         border=border,
+        prescribed=prescribed,
+    )
+    return CompiledSystem(
+        layout=layout,
         border_position=border_position,
         free=free,
         length=encode_profiles([model.length]),
@@ -384,13 +405,13 @@ def _pack(model: BeamModel, integrals: ShapeIntegrals, coords: CoordinateMap) ->
 
 def workspace(cs: CompiledSystem) -> Workspace:
     """Allocate the scratch arrays of the kernels for ``cs``."""
-    ne = cs.n_elastic
+    ne = cs.layout.n_elastic
     m = ne + 1
-    w = 2 * cs.half_bandwidth + 1
-    nb = cs.border.size
-    nq, nc = cs.n_coordinates, cs.n_multipliers
+    w = 2 * cs.layout.half_bandwidth + 1
+    nb = cs.layout.border.size
+    nq, nc = cs.layout.n_coordinates, cs.layout.n_multipliers
     nbt = nb + nc
-    nd = 0 if cs.banded else nq + nc
+    nd = 0 if cs.layout.banded else nq + nc
     forces = ForceScratch(
         res=np.zeros(nq),
         jee=np.zeros((ne, w)),
@@ -420,9 +441,14 @@ def workspace(cs: CompiledSystem) -> Workspace:
 
 def dense_jacobian(cs: CompiledSystem, ws: Workspace) -> np.ndarray:
     """The bordered Jacobian held in ``ws`` as a dense (nq, nq) array."""
-    nq, ne, kb, e0 = cs.n_coordinates, cs.n_elastic, cs.half_bandwidth, cs.e0
+    nq, ne, kb, e0 = (
+        cs.layout.n_coordinates,
+        cs.layout.n_elastic,
+        cs.layout.half_bandwidth,
+        cs.layout.e0,
+    )
     out = np.zeros((nq, nq))
-    border = cs.border
+    border = cs.layout.border
     elastic = np.arange(e0, e0 + ne)
     for i in range(ne):
         lo, hi = max(0, kb - i), min(2 * kb + 1, kb + ne - i)
@@ -482,7 +508,7 @@ class AssembledSystem:
 
     @property
     def n_multipliers(self) -> int:
-        return self.compiled.n_multipliers
+        return self.compiled.layout.n_multipliers
 
     @property
     def n_elastic(self) -> int:
@@ -506,7 +532,7 @@ class AssembledSystem:
     def time_data(self, t: float, ws: Workspace | None = None) -> np.ndarray:
         """L, L', L'' and the support's b, b', b'' at t (s); raises outside a table."""
         ws = ws or self._ws
-        status = evaluate_time(self.compiled, float(t), ws.td)
+        status = evaluate_time(self.compiled.length, self.compiled.support, float(t), ws.td)
         if status == LENGTH_UNDEFINED:
             self.model.length.evaluate(t)  # raises the profile's own error
         elif status == SUPPORT_UNDEFINED:
@@ -656,7 +682,7 @@ class AssembledSystem:
         """Accelerations and multipliers that satisfy the equations at (t, q, v)."""
         cs, ws = self.compiled, self._ws
         td = self.time_data(t, ws)
-        nq = cs.n_coordinates
+        nq = cs.layout.n_coordinates
         q, v = (np.ascontiguousarray(x, dtype=float) for x in (q, v))
         status = solve_accelerations(cs, ws, float(t), td, q, v, np.zeros(nq))
         if status != SOLVE_OK:

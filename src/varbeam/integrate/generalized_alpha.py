@@ -213,8 +213,8 @@ def _attempt(
         evaluated outside its table.
     """
     am, af, gam, bet = fo[_AM], fo[_AF], fo[_GAMMA], fo[_BETA]
-    nq = cs.n_coordinates
-    nc = cs.n_multipliers
+    nq = cs.layout.n_coordinates
+    nc = cs.layout.n_multipliers
     presc = cs.support.index
     q, v, a, lam = st.q, st.v, st.a, st.lam
     abar_s, q1, v1, a1, abar1 = scratch[0], scratch[1], scratch[2], scratch[3], scratch[4]
@@ -234,7 +234,7 @@ def _attempt(
     beta_p = (1.0 - am) / (bet * h * h * (1.0 - af))
     gamma_p = gam / (bet * h)
     td = ws.td
-    time_status = evaluate_time(cs, t1, td)
+    time_status = evaluate_time(cs.length, cs.support, t1, td)
     if time_status != TIME_OK:
         undefined = _LENGTH_UNDEFINED if time_status == LENGTH_UNDEFINED else _SUPPORT_UNDEFINED
         return False, 0, undefined
@@ -257,7 +257,7 @@ def _attempt(
             rhs[i] = -(rhs[i] / beta_p)
         for l in range(nc):
             rhs[nq + l] = -(q1[presc[l]] - td[TD_SUPPORT + l])
-        status = solve_iteration(cs, ws)
+        status = solve_iteration(cs.layout, ws)
         if status == SOLVE_SINGULAR:
             return False, iteration, _OK
         counts[_FACTOR] += 1
@@ -355,8 +355,8 @@ def _step(
     info: np.ndarray,
 ) -> int:
     """One accepted step ending at or before t_limit, or a failure status."""
-    nq = cs.n_coordinates
-    nc = cs.n_multipliers
+    nq = cs.layout.n_coordinates
+    nc = cs.layout.n_multipliers
     am, af = fo[_AM], fo[_AF]
     min_step, max_step = fo[_MIN_STEP], fo[_MAX_STEP]
     adaptive = io[_ADAPTIVE] != 0
@@ -519,11 +519,11 @@ class GeneralizedAlpha(Stepper):
         cs = system.compiled
         self._cs = cs
         self._ws = system.workspace()
-        nq, nc = cs.n_coordinates, cs.n_multipliers
+        nq, nc = cs.layout.n_coordinates, cs.layout.n_multipliers
         q = np.array(q0, dtype=float)
         v = np.array(v0, dtype=float)
         t0 = float(t0)
-        if evaluate_time(cs, t0, self._ws.td) != TIME_OK:
+        if evaluate_time(cs.length, cs.support, t0, self._ws.td) != TIME_OK:
             raise StepFailure(f"a profile of the model is not defined at t = {t0} s")
         if solve_accelerations(cs, self._ws, t0, self._ws.td, q, v, np.zeros(nq)) != SOLVE_OK:
             raise StepFailure(f"singular mass matrix at t = {t0:.6g} s")
@@ -639,7 +639,7 @@ class GeneralizedAlpha(Stepper):
 
     def interpolate(self, t: float) -> Sample:
         cs = self._cs
-        nq, nc = cs.n_coordinates, cs.n_multipliers
+        nq, nc = cs.layout.n_coordinates, cs.layout.n_multipliers
         out = np.empty(3 * nq + nc)
         _interpolate_at(self.state, float(t), out)
         return out[:nq], out[nq : 2 * nq], out[2 * nq : 3 * nq], out[3 * nq :]
@@ -664,7 +664,7 @@ class GeneralizedAlpha(Stepper):
 
     def _run(self, t_stop: float, t_end: float, times: np.ndarray) -> list[Sample]:
         cs = self._cs
-        nq, nc = cs.n_coordinates, cs.n_multipliers
+        nq, nc = cs.layout.n_coordinates, cs.layout.n_multipliers
         info = np.zeros(3)
         width = 3 * nq + nc
         samples: list[Sample] = []
