@@ -148,7 +148,7 @@ def test_help_shows_flags_as_flags():
 
 def test_warnings_are_clean_lines_and_output_starts_at_once(tmp_path):
     """A step that does not resolve the first bending mode: one 'warning:' line, no source."""
-    sc = _short(tmp_path, **{"step = 1.0e-3": "step = 0.1"})
+    sc = _short(tmp_path, **{"step = 1.0e-3": "step = 0.05"})
     res = invoke("run", sc)
     assert res.exit_code == 0, res.output
     lines = res.stderr.splitlines()

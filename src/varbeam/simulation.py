@@ -108,28 +108,50 @@ def build_system(scenario: Scenario, model: BeamModel | None = None) -> Discreti
     return Discretisation(assemble(model, reduce(full, basis), label=label), basis)
 
 
-def slowest_period(model: BeamModel, length: float) -> float:
-    """Period (s) of the slowest motion of the model at ``length`` (m).
+#: Steps a period the slowest pendulum mode needs: generalized-alpha lengthens a
+#: period by about (omega h)^2 / 12, 0.8 % at 20 steps (measured on the seed pendulum:
+#: theta within 0.006 rad of a 0.25 rad swing over 5 s at 1/33 of the period, off by
+#: 0.024 rad at 1/16 and 0.16 rad at 1/5.5).
+PENDULUM_STEPS = 20
+#: Steps a period the first elastic mode needs not to be damped out numerically.
+ELASTIC_STEPS = 4
 
-    The rigid pendulum mode sqrt(3 g / 2L) for a pin with gravity, otherwise the
-    first cantilever bending mode.
+
+def run_length_range(model: BeamModel, t_run: float) -> tuple[float, float]:
+    """Shortest and longest L (m) of a run up to ``t_run`` (s) (at least min_length)."""
+    times = np.linspace(0.0, t_run, 401)
+    lengths = [model.length.value(float(t)) for t in times]
+    return max(min(lengths), model.min_length), max(max(lengths), model.min_length)
+
+
+def step_limits(system: AssembledSystem, shortest: float, longest: float):
+    """The system's own frequencies at the extreme lengths of the run (rad/s, at L (m)).
+
+    Returns ``(pendulum, L_p), (elastic, L_e)``: the fastest the slowest pendulum mode
+    and the first elastic mode get (pendulum 0 when there is none: a hub, or no
+    gravity), from :func:`varbeam.formulation.modes.system_frequencies`.
     """
-    omega = model.beam.cantilever_bending_frequency(length)
-    g = float(np.hypot(*model.gravity))
-    if "frame.theta" not in model.support.prescribed() and g > 0.0:
-        omega = min(omega, np.sqrt(1.5 * g / length))
-    return 2.0 * np.pi / omega
+    from .formulation.modes import system_frequencies
+
+    found = [system_frequencies(system, L) for L in {shortest, longest}]
+    pend = max(found, key=lambda f: f.pendulum)
+    elas = max(found, key=lambda f: f.first_elastic)
+    return (pend.pendulum, pend.length), (elas.first_elastic, elas.length)
 
 
-def preflight(scenario: Scenario, model: BeamModel) -> tuple[float, str | None, list[str]]:
+def preflight(
+    scenario: Scenario, model: BeamModel, system: AssembledSystem | None = None
+) -> tuple[float, str | None, list[str]]:
     """Checks before a run: end time, the reason if it stops early, and warnings.
 
     Generalized-alpha and Radau are stable for any step, so the highest natural
-    frequency sets no step limit; what a step must do is resolve the motion. A fixed
-    step above a quarter of the period of the slowest motion (pendulum or first
-    bending mode, at the shortest length of the run) is refused; one above a quarter
-    of the first bending period is run with a warning (that mode is then damped out
-    numerically, as in a deliberately stiff, near-rigid model).
+    frequency sets no step limit; what a step must do is resolve the motion. The
+    frequencies are the assembled system's own (its support, payload, reduction and
+    mesh; :mod:`varbeam.formulation.modes`) at the shortest and the longest length of
+    the run. A fixed step above 1/20 of the period of the slowest pendulum mode is
+    refused (without a pendulum, above a quarter of the first elastic period); one
+    above a quarter of the first elastic period is run with a warning (that mode is
+    then damped out numerically, as in a deliberately stiff, near-rigid model).
 
     Raises
     ------
@@ -148,20 +170,27 @@ def preflight(scenario: Scenario, model: BeamModel) -> tuple[float, str | None, 
     t_run = t_end if t_min is None else t_min
     s = scenario.solver
     if s.method == "generalized-alpha" and not s.adaptive:
-        times = np.linspace(0.0, t_run, 401)
-        shortest = max(min(model.length.value(float(t)) for t in times), model.min_length)
-        slowest = slowest_period(model, shortest)
-        if s.step > 0.25 * slowest:
+        if system is None:
+            system = build_system(scenario, model).system
+        shortest, longest = run_length_range(model, t_run)
+        (w_p, L_p), (w_e, L_e) = step_limits(system, shortest, longest)
+        if w_p > 0.0:
+            period, at, steps, what = 2.0 * np.pi / w_p, L_p, PENDULUM_STEPS, "pendulum"
+        else:
+            period, at, steps, what = 2.0 * np.pi / w_e, L_e, ELASTIC_STEPS, "first elastic"
+        if period > 0.0 and s.step > period / steps:
             raise ScenarioError(
-                f"solver.step = {s.step:g} s cannot resolve the slowest motion (period "
-                f"{slowest:.4g} s at L = {shortest:.4g} m); use solver.step <= "
-                f"{0.25 * slowest:.3g} s or solver.adaptive = true"
+                f"solver.step = {s.step:g} s cannot resolve the slowest motion (the {what} "
+                f"mode, period {period:.4g} s at L = {at:.4g} m, needs {steps} steps a "
+                f"period); use solver.step <= {period / steps:.3g} s or solver.adaptive = true"
             )
-        bending = 2.0 * np.pi / model.beam.cantilever_bending_frequency(shortest)
-        if s.step > 0.25 * bending:
+        elastic = 2.0 * np.pi / w_e
+        if elastic > 0.0 and s.step > elastic / ELASTIC_STEPS:
             warnings_.append(
                 f"solver.step = {s.step:g} s does not resolve the first bending mode (period "
-                f"{bending:.4g} s at L = {shortest:.4g} m); it will be damped numerically"
+                f"{elastic:.4g} s at L = {L_e:.4g} m, the system's own first elastic mode; "
+                f"use solver.step <= {elastic / ELASTIC_STEPS:.3g} s to resolve it); "
+                "it will be damped numerically"
             )
     _check_run_size(scenario, model, t_run)
     if t_min is None:
@@ -355,8 +384,8 @@ class _Prepared:
 def _prepare(scenario: Scenario) -> _Prepared:
     """Model, checks, assembled system and stepper of a scenario."""
     model = scenario.to_model()
-    t_end, stop_reason, notes = preflight(scenario, model)
     disc = build_system(scenario, model)
+    t_end, stop_reason, notes = preflight(scenario, model, disc.system)
     try:
         stepper = make_stepper(disc.system, scenario, t_end)
     except StepFailure as exc:

@@ -32,10 +32,9 @@ def test_rigid_limit_matches_the_variable_length_pendulum(rate):
     stay below 1.5e-5 rad (measured: 7.4e-7 extension, 5.3e-6 extraction, which is
     pumped and ends at L = 0.5 m).
     """
-    if rate < 0:  # at L = 0.5 m the stiff beam's first bending period is 0.94 ms: told so
-        with pytest.warns(UserWarning, match="does not resolve the first bending mode"):
-            res = run_stiff(rate, 1e4, 5e-4)
-    else:
+    # the stiff pinned beam's first (pinned-free) period is 0.87 ms at L = 1 m and
+    # 0.22 ms at 0.5 m: h = 5e-4 s does not resolve it, and the user is told so
+    with pytest.warns(UserWarning, match="does not resolve the first bending mode"):
         res = run_stiff(rate, 1e4, 5e-4)
     t = res["time"].values
     ref = rigid_pendulum(-5 * math.pi / 12, lambda s: (1 + rate * s, rate, 0.0), t, M_PER_L)
@@ -49,7 +48,8 @@ def test_rigid_limit_matches_the_variable_length_pendulum(rate):
 def test_tip_mass_changes_the_rigid_limit_as_theory_says():
     """(m L^3/3 + m_t L^2) theta'' = -(m L^2 + 2 m_t L) Ldot theta' - (m L^2/2 + m_t L) g cos."""
     rate, m_t = 0.1, 2.0
-    res = run_stiff(rate, 1e4, 5e-4, loads={"tip_mass": m_t})
+    with pytest.warns(UserWarning, match="does not resolve the first bending mode"):
+        res = run_stiff(rate, 1e4, 5e-4, loads={"tip_mass": m_t})
     t = res["time"].values
     length = lambda s: (1 + rate * s, rate, 0.0)  # noqa: E731
     ref = rigid_pendulum(-5 * math.pi / 12, length, t, M_PER_L, tip_mass=m_t)

@@ -1,0 +1,153 @@
+"""Natural frequencies of an assembled system: its own linearisation, solved once.
+
+The system is linearised about rest at a fixed length L: the length profile is
+replaced by the constant L (no feed), the beam is straight (e = 0), every velocity
+and acceleration is zero, and a free body angle (pin, trolley pin) and a tip body
+hang along gravity, the equilibrium the swing oscillates about and where it is
+fastest. :meth:`AssembledSystem.forces` gives the Jacobians dF/dq and dF/da from
+the same kernels as the time loop; restricted to the coordinates the support
+leaves free, the generalized eigenproblem
+
+    sym(dF/dq) x = omega^2 dF/da x        (scipy.linalg.eigh)
+
+gives the frequencies of exactly the model being integrated: its support, its
+payload, its reduction and its mesh. The lowest ``rigid`` ones (as many as free
+frame and payload angles) are the pendulum modes (zero for a free rotation without
+gravity), the others the elastic modes.
+
+A full model of more than :data:`MAX_DENSE_ELEMENTS` elements is linearised on that
+many elements (the dense Jacobians of a 20,000-element mesh would need 29 GB); the
+lowest modes of cubic Hermite elements converge as h^4, so the three lowest differ
+from the fine mesh's by less than 1e-7 relative. A reduced model is always used as it is.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from dataclasses import dataclass
+
+import numpy as np
+import scipy.linalg as sla
+
+from ..model import ConstantRate, TipBody
+from .shape_integrals import shape_integrals
+from .system import AssembledSystem, assemble
+
+__all__ = [
+    "MAX_DENSE_ELEMENTS",
+    "SystemFrequencies",
+    "frequency_table",
+    "system_frequencies",
+]
+
+#: Largest full mesh linearised as it is (larger ones on this many elements).
+MAX_DENSE_ELEMENTS = 100
+
+
+@dataclass(frozen=True)
+class SystemFrequencies:
+    """Natural frequencies (rad/s) of a system at rest at one length.
+
+    Attributes
+    ----------
+    length : float
+        L (m).
+    rigid : ndarray
+        Pendulum frequencies, lowest first (one per free frame or payload angle;
+        0 for a free rotation without gravity).
+    elastic : ndarray
+        Elastic frequencies, lowest first.
+    """
+
+    length: float
+    rigid: np.ndarray
+    elastic: np.ndarray
+
+    @property
+    def pendulum(self) -> float:
+        """The slowest non-zero pendulum frequency (rad/s), 0 if there is none."""
+        positive = self.rigid[self.rigid > 0.0]
+        return float(positive[0]) if positive.size else 0.0
+
+    @property
+    def first_elastic(self) -> float:
+        """The lowest elastic frequency (rad/s), inf without elastic coordinates."""
+        return float(self.elastic[0]) if self.elastic.size else float("inf")
+
+
+def _system_at(system: AssembledSystem, length: float) -> AssembledSystem:
+    """The same model (support, payload, loads, reduction) held at the constant length."""
+    model = dataclasses.replace(system.model, length=ConstantRate(float(length), 0.0))
+    if not system.integrals.is_reduced and model.elements > MAX_DENSE_ELEMENTS:
+        model = dataclasses.replace(model, elements=MAX_DENSE_ELEMENTS)
+        return assemble(model, shape_integrals(MAX_DENSE_ELEMENTS), system.label)
+    return assemble(model, system.integrals, system.label)
+
+
+def system_frequencies(system: AssembledSystem, length: float) -> SystemFrequencies:
+    """Frequencies (rad/s) of ``system`` linearised about rest at ``length`` (m).
+
+    See the module docstring for the state linearised about.
+    """
+    held = _system_at(system, length)
+    coords = held.coordinates
+    model = held.model
+    q, _ = held.initial_state()
+    q = np.array(q, dtype=float)
+    q[coords["beam.e"]] = 0.0
+    g = np.asarray(model.gravity, dtype=float)
+    free = held.free
+    if np.any(g != 0.0):
+        hanging = float(np.arctan2(g[1], g[0]))
+        ith = coords.index("frame.theta")
+        if ith in free:
+            q[ith] = hanging
+        if isinstance(model.tip, TipBody):
+            q[coords.index("tip.phi")] = hanging
+    zero = np.zeros_like(q)
+    f = held.forces(0.0, q, zero, zero, jacobian=True)
+    K = f.dq[np.ix_(free, free)]
+    M = f.da[np.ix_(free, free)]
+    lam = sla.eigh(0.5 * (K + K.T), 0.5 * (M + M.T), eigvals_only=True)
+    omega = np.sqrt(np.clip(lam, 0.0, None))
+    e = coords["beam.e"]
+    elastic = set(range(e.start, e.stop))
+    n_rigid = sum(1 for i in free if int(i) not in elastic)
+    return SystemFrequencies(float(length), omega[:n_rigid], omega[n_rigid:])
+
+
+def frequency_table(
+    system: AssembledSystem, shortest: float, longest: float, count: int = 25, modes: int = 3
+) -> tuple[np.ndarray, np.ndarray]:
+    """The lowest ``modes`` elastic frequencies at ``count`` lengths in [shortest, longest].
+
+    Returns (lengths (m), frequencies (rad/s), shape (count, modes')) with modes' the
+    smaller of ``modes`` and the number of elastic modes; one length when the two
+    are equal. The lengths are spaced geometrically, the spacing in which bending
+    frequencies (~ L^-2) and axial ones (~ L^-1) are straight lines.
+    """
+    if longest <= shortest * (1.0 + 1e-12):
+        lengths = np.array([float(shortest)])
+    else:
+        lengths = np.geomspace(shortest, longest, count)
+    rows = [system_frequencies(system, float(L)).elastic[:modes] for L in lengths]
+    return lengths, np.array(rows)
+
+
+def interpolate_frequencies(table: tuple[np.ndarray, np.ndarray], length: np.ndarray) -> np.ndarray:
+    """Frequencies of a :func:`frequency_table` at the lengths ``length`` (m).
+
+    Piecewise-cubic (monotone, PCHIP) in log(omega) against log(L): exact for a pure
+    power law such as the bending frequencies of a beam without gravity or payload,
+    and within 1e-6 relative of the eigensolution for the seed cases with gravity
+    (25 lengths over a factor 1.5 or 2). Lengths outside the table are clamped to it.
+    """
+    from scipy.interpolate import PchipInterpolator
+
+    lengths, freq = table
+    length = np.asarray(length, dtype=float)
+    if lengths.size == 1 or freq.size == 0:
+        return np.broadcast_to(freq[:1], (length.size, freq.shape[1])).copy()
+    x = np.log(np.clip(length, lengths[0], lengths[-1]))
+    logf = np.log(np.clip(freq, 1e-300, None))
+    return np.exp(PchipInterpolator(np.log(lengths), logf, axis=0)(x))
