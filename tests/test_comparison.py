@@ -40,7 +40,7 @@ def test_reduced_model_reports_its_mode_frequencies_at_the_current_length():
     from varbeam.simulation import simulate, with_modes
 
     res = simulate(with_modes(scenario("reverse-spaghetti", mesh={"elements": 20}), 2, 1))
-    freq = res["mode_frequency"].values
+    freq = res["fixed_interface_frequency"].values
     length = res["length"].values
     beam = paper_beam()
     for k, row in enumerate(freq[::100]):

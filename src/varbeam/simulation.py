@@ -20,6 +20,7 @@ from pathlib import Path
 import numpy as np
 
 from . import __version__
+from .formulation.modes import frequency_table
 from .formulation.reduction import CraigBamptonBasis, craig_bampton_basis, reduce
 from .formulation.shape_integrals import shape_integrals
 from .formulation.system import AssembledSystem, assemble
@@ -413,6 +414,10 @@ def _run(
     attrs["checkpoint_every_s"] = float(checkpoint_every or 0.0)
     snapshots = np.asarray(scenario.output.snapshots, dtype=float)
 
+    # the system's own frequencies over the lengths of the whole run, once: the same
+    # table for partial files, the final file and a resumed run
+    table = frequency_table(system, *run_length_range(system.model, t_end))
+
     def make_result(raw: RawSolution, series=None) -> SimulationResult:
         return build_result(
             system,
@@ -422,6 +427,7 @@ def _run(
             attrs=attrs,
             mode_frequencies=disc.mode_frequencies(),
             series=series,
+            frequency_table=table,
         )
 
     observers: list = [DivergenceGuard(system, t_end)]

@@ -16,6 +16,7 @@ from pathlib import Path
 import numpy as np
 import xarray as xr
 
+from ..formulation import modes
 from ..formulation.system import AssembledSystem
 from ..integrate.driver import RawSolution
 from ..model import TipBody, TrolleySupport
@@ -79,6 +80,8 @@ class SimulationResult:
     dataset: xr.Dataset
 
     def __getitem__(self, name: str) -> xr.DataArray:
+        if name == "mode_frequency" and name not in self.dataset:  # its earlier name
+            name = "fixed_interface_frequency"
         return self.dataset[name]
 
     @property
@@ -239,6 +242,7 @@ def build_result(
     attrs: dict | None = None,
     mode_frequencies: tuple[np.ndarray, np.ndarray] | None = None,
     series: dict[str, np.ndarray] | None = None,
+    frequency_table: tuple[np.ndarray, np.ndarray] | None = None,
 ) -> SimulationResult:
     """Post-process a raw solution into a :class:`SimulationResult`.
 
@@ -257,9 +261,14 @@ def build_result(
     mode_frequencies : (ndarray, ndarray), optional
         For a reduced model: frequencies at the initial length (rad/s) and their
         length exponents (2 for bending, 1 for axial); the result then holds
-        ``mode_frequency(time, mode) = omega_k (L0 / L)^p_k``.
+        ``fixed_interface_frequency(time, mode) = omega_k (L0 / L)^p_k``.
     series : dict, optional
         The time series of ``raw`` if already computed (:func:`compute_series`).
+    frequency_table : (ndarray, ndarray), optional
+        The system's own lowest elastic frequencies on a grid of lengths
+        (:func:`varbeam.formulation.modes.frequency_table`), interpolated in L into
+        ``system_frequency(time, system_mode)``; by default computed over the lengths
+        of the samples.
     """
     t, q = raw.time, raw.q
     model = system.model
@@ -274,15 +283,36 @@ def build_result(
         omega0, exponent = (np.asarray(x, dtype=float) for x in mode_frequencies)
         L0 = model.initial_length
         freq = omega0[None, :] * (L0 / values["length"][:, None]) ** exponent[None, :]
-        data["mode_frequency"] = xr.Variable(
+        data["fixed_interface_frequency"] = xr.Variable(
             ("time", "mode"),
             freq if t.size else np.zeros((0, omega0.size)),
             {
                 "units": "rad/s",
-                "long_name": "frequency of each retained fixed-interface mode at the current L",
+                "long_name": "frequency of each retained fixed-interface (clamped) mode at "
+                "the current L",
             },
         )
         coords["mode"] = ("mode", np.arange(1, omega0.size + 1))
+    if frequency_table is None and t.size:
+        lengths = values["length"]
+        frequency_table = modes.frequency_table(system, float(lengths.min()), float(lengths.max()))
+    if frequency_table is not None:
+        count = frequency_table[1].shape[1]
+        own = (
+            modes.interpolate_frequencies(frequency_table, values["length"])
+            if t.size
+            else np.zeros((0, count))
+        )
+        data["system_frequency"] = xr.Variable(
+            ("time", "system_mode"),
+            own,
+            {
+                "units": "rad/s",
+                "long_name": "the system's own lowest elastic frequencies at the current L "
+                "(linearised about rest, interpolated from 25 lengths)",
+            },
+        )
+        coords["system_mode"] = ("system_mode", np.arange(1, count + 1))
 
     # snapshots of the neutral axis and bending moment
     snaps = [
