@@ -179,28 +179,6 @@ def test_radau_summary_has_no_newton_count(tmp_path):
     assert "steps, integration" in res.stderr and "Newton" not in res.stderr
 
 
-def test_divergence_message_gives_a_step_only_when_known():
-    from types import SimpleNamespace
-
-    from varbeam.formulation.system import assemble
-    from varbeam.integrate import StopIntegration
-    from varbeam.model import Beam, BeamModel, ConstantRate
-    from varbeam.simulation import DivergenceGuard
-
-    system = assemble(BeamModel(Beam.circular(0.03, 2000.0, 2.0e8), ConstantRate(1.0, 0.0)))
-    guard = DivergenceGuard(system, 1.0)
-    q, v = system.initial_state()
-    v = v.copy()
-    v[2] = 1e6  # an absurd rotation rate
-    for previous, expected in ((0.49, "(step 0.01 s)"), (0.5, None)):  # before a first step
-        stepper = SimpleNamespace(t=0.5, q=q, v=v, t_previous=previous)
-        with pytest.raises(StopIntegration) as info:
-            guard.after_chunk(stepper, None, None)
-        message = str(info.value)
-        assert "step 0 s" not in message
-        assert (expected in message) if expected else "(step" not in message
-
-
 # /proc accepts no new files, even from root (for whom os.access says yes to everything);
 # a path under a regular file cannot be created at all
 @pytest.mark.parametrize(

@@ -28,7 +28,7 @@ SUPPORTS = {
     "hub-constant": {"kind": "hub", "angle": {"kind": "constant_rate", "initial": -1, "rate": 1}},
     "hub-ramp": {
         "kind": "hub",
-        "angle": {"kind": "smooth_ramp", "initial": -1.0, "target": 0.0, "duration": 0.2},
+        "angle": {"kind": "smooth_ramp", "initial": -1.0, "target": -0.5, "duration": 0.2},
     },
     "hub-table": {
         "kind": "hub",
@@ -54,6 +54,10 @@ REDUCTIONS = {
 
 def build(length_profile, support, tip, solver, reduction):
     data = load_scenario("spaghetti").model_dump(mode="json", exclude_none=True)
+    # the hub profiles are violent (a spin-up to 2 rad/s, a 0.5 rad turn in 0.2 s):
+    # they bent the seed beam to 0.24 L, outside the linear model's range, where the run
+    # is now stopped; ten times its stiffness keeps every case within it
+    data["beam"]["youngs_modulus"] = 2.0e9
     data["length_profile"] = length_profile
     data["support"] = support
     if support["kind"] == "hub":

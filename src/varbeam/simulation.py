@@ -30,7 +30,6 @@ from .integrate import (
     RawSolution,
     StepFailure,
     Stepper,
-    StopIntegration,
     integrate,
 )
 from .model import BeamModel
@@ -170,11 +169,19 @@ def preflight(
     t_min = model.length_limit_time(t_end)
     t_run = t_end if t_min is None else t_min
     s = scenario.solver
+    if system is None:
+        system = build_system(scenario, model).system
+    (w_p, L_p), (w_e, L_e) = step_limits(system, *run_length_range(model, t_run))
+    nyquist = np.pi / scenario.output.interval
+    if np.isfinite(w_e) and w_e > nyquist:
+        warnings_.append(
+            f"output.interval = {scenario.output.interval:g} s samples frequencies up to "
+            f"{nyquist:.4g} rad/s (Nyquist, pi / interval), below the system's first elastic "
+            f"frequency {w_e:.4g} rad/s (at L = {L_e:.4g} m): pin_force, root_moment, "
+            "root_axial_force, tip_u and tip_w will alias; use output.interval <= "
+            f"{np.pi / w_e:.3g} s"
+        )
     if s.method == "generalized-alpha" and not s.adaptive:
-        if system is None:
-            system = build_system(scenario, model).system
-        shortest, longest = run_length_range(model, t_run)
-        (w_p, L_p), (w_e, L_e) = step_limits(system, shortest, longest)
         if w_p > 0.0:
             period, at, steps, what = 2.0 * np.pi / w_p, L_p, PENDULUM_STEPS, "pendulum"
         else:
@@ -268,21 +275,34 @@ def make_stepper(system: AssembledSystem, scenario: Scenario, t_end: float) -> S
     return GeneralizedAlpha(system, 0.0, q0, v0, options)
 
 
-class DivergenceGuard:
-    """Stops a run whose motion explodes (an :class:`~varbeam.integrate.Observer`).
+#: Largest elastic displacement (|u| or |w| at a node) the linear floating-frame beam is
+#: trusted with, as a fraction of the current length. The model has no geometric
+#: stiffening nor foreshortening: the terms it drops are of relative size (w/L)^2,
+#: 1 % at 0.1 L and 4 % at 0.2 L, and grow quadratically beyond. 0.1 L would stop
+#: ordinary runs: the seed beam held horizontal by a hub, started undeformed, overshoots
+#: its static sag (0.055 L) to 0.11 L. A diverging run passes 0.2 L within a fraction
+#: of a second of 0.1 L (the Kane-Ryan-Banerjee spin-up: 0.5 s).
+DISPLACEMENT_LIMIT = 0.2
+#: Largest kinetic plus strain energy, in units of the energy the problem can put in.
+ENERGY_FACTOR = 100.0
 
-    The energy scale of the problem is the initial total energy plus the work
-    gravity can do over the longest beam, plus the kinetic energy that a hub could
-    give the beam at its peak rate. A speed that would give the beam's current mass
-    more than ``factor`` times that energy, or an elastic displacement larger than
-    the current beam length, cannot be physical (nor within the linear theory) and
-    stops the run with the time, the step and the likely cause. Speeds and lengths
-    are those at the current time: a beam retracted to a few centimetres turns fast
-    without diverging. The test is a few vector norms per chunk, so it costs nothing
-    next to the time loop.
+
+class DivergenceGuard:
+    """Stops a run at the first sample that leaves the model's range.
+
+    Every stored sample is checked (:meth:`check`, called by the driver for each batch
+    of samples, also those taken before a step failed): a non-finite state, an
+    elastic displacement beyond ``DISPLACEMENT_LIMIT`` times the current length (the
+    small-deformation range of the linear theory), or a kinetic plus strain energy
+    above ``ENERGY_FACTOR`` times the energy the problem can put in: the initial total
+    energy, plus the work gravity can do over the longest beam, plus the kinetic
+    energy that a hub (at its peak rate) or a trolley (at its peak speed) could give
+    the beam and payload, plus 1 J. The run keeps the samples before the first one
+    that fails and is marked incomplete with the reason, so where it stops depends
+    on the scenario alone, not on the chunks the driver integrates in.
     """
 
-    def __init__(self, system: AssembledSystem, t_end: float, factor: float = 1e4):
+    def __init__(self, system: AssembledSystem, t_end: float, factor: float = ENERGY_FACTOR):
         from .results.recovery import energies
 
         self.system = system
@@ -304,54 +324,71 @@ class DivergenceGuard:
             speed = max(abs(prescribed[name].rate_at(float(t))) for t in times)
             scale += 0.5 * mass * speed**2
         self.factor = factor
+        self.energy_scale = scale
         self.energy_limit = factor * scale
 
     def next_stop(self, t: float) -> float | None:
         return None
 
     def after_chunk(self, stepper: Stepper, times, samples) -> None:
-        model = self.system.model
-        coords = self.system.coordinates
-        nodal = self.system.integrals.nodal
-        length = model.length.value(float(stepper.t))
-        e = nodal(stepper.q[coords["beam.e"]])
-        ed = nodal(stepper.v[coords["beam.e"]])
-        speed = max(
-            float(np.max(np.abs(ed))) if ed.size else 0.0,
-            abs(float(stepper.v[coords.index("frame.theta")])) * length,
-            float(np.linalg.norm(stepper.v[coords["frame.R"]])),
+        return None
+
+    def check(self, times: np.ndarray, samples) -> tuple[int, str] | None:
+        """(index of the first sample out of range, the reason), or None if all are good."""
+        if not len(samples):
+            return None
+        from .results.recovery import energies
+
+        system, model = self.system, self.system.model
+        t = np.asarray(times, dtype=float)[: len(samples)]
+        q, v, a, lam = (np.array([s[i] for s in samples]) for i in range(4))
+        bad = ~(
+            np.all(np.isfinite(q), axis=1)
+            & np.all(np.isfinite(v), axis=1)
+            & np.all(np.isfinite(a), axis=1)
+            & np.all(np.isfinite(lam), axis=1)
         )
-        mass = model.beam.mass_per_length * length + model.tip_mass
-        # the speed at which the current mass would carry factor * scale of kinetic energy
-        speed_limit = float(np.sqrt(2.0 * self.energy_limit / mass))
-        stretch = float(np.max(np.abs(e))) if e.size else 0.0
-        if np.isfinite(speed) and speed <= speed_limit and stretch <= length:
-            return
-        h = _last_step(stepper)
+        lengths = np.array([model.length.value(float(x)) for x in t])
+        e = system.integrals.nodal(np.where(bad[:, None], 0.0, q)[:, system.coordinates["beam.e"]])
+        disp = (
+            np.max(np.abs(np.concatenate([e[:, 0::3], e[:, 1::3]], axis=1)), axis=1)
+            if e.shape[1]
+            else np.zeros(t.size)
+        )
+        too_far = disp > DISPLACEMENT_LIMIT * lengths
+        good = ~(bad | too_far)
+        energy = np.zeros(t.size)
+        if np.any(good):
+            en = energies(system, t[good], q[good], v[good])
+            energy[good] = en["kinetic"] + en["strain"]
+        too_much = energy > self.energy_limit
+        failed = np.nonzero(bad | too_far | too_much)[0]
+        if failed.size == 0:
+            return None
+        k = int(failed[0])
+        if bad[k]:
+            what = "the state became non-finite"
+        elif too_far[k]:
+            what = (
+                f"elastic displacement {disp[k]:.3g} m, more than {DISPLACEMENT_LIMIT:g} L "
+                f"(L = {lengths[k]:.4g} m): outside the small-deformation range of the linear "
+                "model"
+            )
+        else:
+            what = (
+                f"kinetic plus strain energy {energy[k]:.3g} J, more than {self.factor:g} times "
+                f"the {self.energy_scale:.3g} J the problem can put in"
+            )
         hint = (
             "a hub spinning this beam too fast (the linear FFRF beam has no geometric stiffening)"
             if "frame.theta" in model.support.prescribed()
             else "a beam too soft for the linear FFRF theory, a step too large for the motion "
             "(reduce solver.step or use solver.adaptive = true), or an unstable parameter set"
         )
-        what = (
-            f"elastic displacement {stretch:.3g} m, more than the beam length ({length:.3g} m)"
-            if stretch > length
-            else f"speed {speed:.3g} m/s, which would carry more than {self.factor:g} times "
-            "the energy scale of the problem"
+        return (
+            k,
+            f"the run left the model's range at t = {t[k]:.6g} s: {what}; likely cause: " + hint,
         )
-        raise StopIntegration(
-            f"the run is diverging at t = {stepper.t:.6g} s"
-            + (f" (step {h:.3g} s)" if h else "")
-            + f": {what}; "
-            f"likely cause: {hint}"
-        )
-
-
-def _last_step(stepper: Stepper) -> float | None:
-    """Size (s) of the stepper's last accepted step, or None before the first."""
-    h = stepper.t - stepper.t_previous
-    return float(h) if h > 0.0 else None
 
 
 NEWTON_HINT = (

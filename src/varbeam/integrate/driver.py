@@ -44,6 +44,9 @@ class RawSolution:
         The stepper's settings.
     residual_evaluations, jacobian_evaluations : int
         System evaluations made by the time loop.
+    resumable : bool
+        False when a check refused a sample (the stepper's state is then past the last
+        sample kept, outside the model's range: nothing to continue from).
     """
 
     time: np.ndarray
@@ -58,6 +61,7 @@ class RawSolution:
     settings: dict = field(default_factory=dict)
     residual_evaluations: int = 0
     jacobian_evaluations: int = 0
+    resumable: bool = True
 
     def head(self, t_max: float) -> RawSolution:
         """The samples at times <= t_max (the part before a checkpoint)."""
@@ -92,6 +96,11 @@ class Observer(Protocol):
     ``next_stop`` names a time at which the driver must return to Python (a
     checkpoint), ``after_chunk`` sees the stepper and the samples of the chunk
     just taken; it may raise :class:`~.base.StopIntegration` to end the run.
+
+    An observer may also have ``check(times, samples) -> (index, reason) | None``:
+    the driver calls it with every batch of new samples (also those a failed step
+    left) before anything else sees them; an index ends the run there, keeping only
+    the samples before it, so the stop depends on the samples, not on the chunks.
     """
 
     def next_stop(self, t: float) -> float | None: ...
@@ -99,6 +108,33 @@ class Observer(Protocol):
     def after_chunk(
         self, stepper: Stepper, times: np.ndarray, samples: list[tuple[np.ndarray, ...]]
     ) -> None: ...
+
+
+class _Rejected(Exception):
+    """Samples an observer's check refused: keep ``keep`` of them, stop with ``reason``."""
+
+    def __init__(self, keep: int, reason: str):
+        super().__init__(reason)
+        self.keep = keep
+
+
+def _screen(observers: Sequence[Observer], times: np.ndarray, samples: list) -> None:
+    """Raise :class:`_Rejected` at the first sample an observer's ``check`` refuses."""
+    first: tuple[int, str] | None = None
+    for obs in observers:
+        check = getattr(obs, "check", None)
+        found = check(times, samples) if check is not None else None
+        if found is not None and (first is None or found[0] < first[0]):
+            first = found
+    if first is not None:
+        raise _Rejected(*first)
+
+
+def _kept(reason: str, times: np.ndarray, count: int) -> str:
+    """``reason`` with the time of the last sample kept."""
+    if count == 0:
+        return f"{reason}; no sample kept"
+    return f"{reason}; results kept up to t = {times[count - 1]:.6g} s"
 
 
 def integrate(
@@ -148,17 +184,23 @@ def integrate(
     out_t = np.asarray(output_times, dtype=float)
     samples: list[tuple[np.ndarray, ...]] = []
     k = 0
+    complete, message = True, f"reached t_end = {t_end:g} s"
+    resumable = True  # False once a check refused a sample: the state is past the results
     if previous is None:
+        first: list[tuple[np.ndarray, ...]] = []
         while k < out_t.size and out_t[k] <= stepper.t + 1e-12:
-            samples.append(
-                (stepper.q.copy(), stepper.v.copy(), stepper.a.copy(), stepper.lam.copy())
-            )
+            first.append((stepper.q.copy(), stepper.v.copy(), stepper.a.copy(), stepper.lam.copy()))
             k += 1
+        try:
+            _screen(observers, out_t[:k], first)
+        except _Rejected as exc:
+            first, k = first[: exc.keep], exc.keep
+            complete, message, resumable = False, _kept(str(exc), out_t, k), False
+        samples.extend(first)
         for obs in observers:
             obs.after_chunk(stepper, out_t[:k], list(samples))
     else:
         out_t = out_t[out_t > stepper.t + 1e-12]
-    complete, message = True, f"reached t_end = {t_end:g} s"
     adaptive_chunk = chunk is None
     span = max(t_end - stepper.t, 1e-9)
     chunk = span / 200.0 if chunk is None else chunk
@@ -167,7 +209,7 @@ def integrate(
     # timed region, so that wall_time is the time loop alone even on a first run
     stepper.advance(stepper.t, t_end, out_t[:0])
     try:
-        while not reached(stepper.t, t_end):
+        while complete and not reached(stepper.t, t_end):
             t_stop = min(t_end, stepper.t + chunk)
             for obs in observers:
                 stop = obs.next_stop(stepper.t)
@@ -180,6 +222,12 @@ def integrate(
             finally:
                 elapsed = _time.perf_counter() - tic
                 wall += elapsed  # the time loop only: observers and progress are not counted
+            try:
+                _screen(observers, out_t[k:], got)
+            except _Rejected as exc:
+                samples.extend(got[: exc.keep])
+                k += exc.keep
+                raise
             samples.extend(got)
             k += len(got)
             for obs in observers:
@@ -191,11 +239,19 @@ def integrate(
                     chunk = min(2.0 * chunk, span)
                 elif elapsed > 2.0 * wall_chunk:
                     chunk = max(0.5 * chunk, span * 1e-6)
+    except _Rejected as exc:
+        complete, message, resumable = False, _kept(str(exc), out_t, k), False
     except (StepFailure, StopIntegration) as exc:
         got = getattr(exc, "samples", [])
+        complete, message = False, str(exc)
+        try:
+            # a sample before the failure may already be out of range: that is the stop
+            _screen(observers, out_t[k:], got)
+        except _Rejected as rejected:
+            got = got[: rejected.keep]
+            message, resumable = _kept(str(rejected), out_t, k + rejected.keep), False
         samples.extend(got)
         k += len(got)
-        complete, message = False, str(exc)
     except KeyboardInterrupt:
         complete, message = False, f"interrupted at t = {stepper.t:.6g} s"
     nq, nc = system.n_coordinates, system.n_multipliers
@@ -218,5 +274,6 @@ def integrate(
         settings=stepper.settings,
         residual_evaluations=stepper.stats.residual_evaluations - stats0.residual_evaluations,
         jacobian_evaluations=stepper.stats.jacobian_evaluations - stats0.jacobian_evaluations,
+        resumable=resumable,
     )
     return raw if previous is None else previous.extended(raw)

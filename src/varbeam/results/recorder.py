@@ -215,9 +215,10 @@ class RunRecorder:
         self._last_flush = _time.perf_counter()
 
     def finish(self, result: SimulationResult, raw: RawSolution, stepper) -> Path:
-        """Write the final file; an incomplete run keeps a checkpoint of its last state."""
+        """Write the final file; an incomplete run keeps a checkpoint of its last state
+        (not one stopped for leaving the model's range: nothing to continue there)."""
         checkpoint = None
-        if not result.complete:
+        if not result.complete and raw.resumable:
             checkpoint = checkpoint_of(stepper, raw.wall_time)
         path = write_result(result, self.path, checkpoint)
         if self.partial.exists():
