@@ -67,3 +67,18 @@ def test_builtin_scenarios_get_no_step_warning(name):
         warnings.simplefilter("error")
         _, _, notes = checks(sc)
     assert notes == []
+
+
+def test_output_interval_that_aliases_the_first_elastic_mode_is_warned():
+    """At 0.05 s the output samples up to pi / 0.05 = 62.8 rad/s, below the pinned-free
+    mode (72.4 rad/s at 1 m), which the pin force and root loads carry: a warning naming
+    both frequencies and the fix. At 0.01 s (314 rad/s) nothing is said."""
+    _, _, notes = checks(scenario("spaghetti", output={"interval": 0.05}))
+    assert len(notes) == 1
+    note = notes[0]
+    assert note.startswith("output.interval = 0.05 s samples frequencies up to 62.83 rad/s")
+    assert "first elastic frequency 72.42 rad/s (at L = 1 m)" in note
+    assert "pin_force" in note and "use output.interval <= 0.0434 s" in note
+    # the warning holds for any integrator: sampling is not the step
+    _, _, notes = checks(scenario("spaghetti", solver={"method": "radau", "step": 1e-3}))
+    assert notes == []

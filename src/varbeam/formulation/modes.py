@@ -77,7 +77,11 @@ class SystemFrequencies:
 
 def _system_at(system: AssembledSystem, length: float) -> AssembledSystem:
     """The same model (support, payload, loads, reduction) held at the constant length."""
-    model = dataclasses.replace(system.model, length=ConstantRate(float(length), 0.0))
+    model = dataclasses.replace(
+        system.model,
+        length=ConstantRate(float(length), 0.0),
+        initial=dataclasses.replace(system.model.initial, state="undeformed"),
+    )
     if not system.integrals.is_reduced and model.elements > MAX_DENSE_ELEMENTS:
         model = dataclasses.replace(model, elements=MAX_DENSE_ELEMENTS)
         return assemble(model, shape_integrals(MAX_DENSE_ELEMENTS), system.label)

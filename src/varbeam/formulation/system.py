@@ -452,6 +452,7 @@ class AssembledSystem:
     label: str = "full"
     compiled: CompiledSystem = field(init=False, repr=False)
     _ws: Workspace = field(init=False, repr=False)
+    _static: np.ndarray | None = field(default=None, init=False, repr=False)
 
     def __post_init__(self) -> None:
         ensure_fresh()
@@ -616,7 +617,51 @@ class AssembledSystem:
 
     # -- initial state ---------------------------------------------------
     def initial_state(self) -> tuple[np.ndarray, np.ndarray]:
-        """q(0), qdot(0): straight undeformed beam at the initial angle and rate."""
+        """q(0), qdot(0) at the initial angle and rate (and the support's b(0), b'(0)).
+
+        ``initial.state = "undeformed"``: the beam straight in its frame (e = 0), at rest
+        in it (edot = 0). ``"static"``: edot = 0 and e such that the elastic
+        accelerations vanish too, see :meth:`static_elastic_state`.
+        """
+        q, v = self._rigid_initial_state()
+        if self.model.initial.state == "static":
+            if self._static is None:
+                self._static = self.static_elastic_state(q, v)
+            q = self._static.copy()
+        return q, v
+
+    def static_elastic_state(self, q: np.ndarray, v: np.ndarray) -> np.ndarray:
+        """q with the elastic coordinates in equilibrium at t = 0, given the rigid state.
+
+        Solves F(0, q, v, a) + C_q^T lambda = 0 with the elastic accelerations zero,
+        the prescribed ones b''(0), for the elastic coordinates e and the accelerations
+        of the free frame and payload angles (Newton on the free rows, with dF/dq and
+        dF/da). The frame angle, the payload angle, the support and every velocity are
+        kept: the beam is deformed by gravity, the payload, the tip load and the inertia
+        of the initial rigid motion (the pendulum's own angular acceleration, a hub's,
+        the centrifugal load of an initial rate), so that it starts with no elastic
+        vibration. For a beam held at rest (a hub) it is the static deflection.
+        """
+        q = np.array(q, dtype=float)
+        v = np.asarray(v, dtype=float)
+        e = self.coordinates.indices("beam.e")
+        free = self.free
+        rigid = np.setdiff1d(free, e)
+        a = np.zeros(self.n_coordinates)
+        a[self.prescribed] = self.prescribed_motion(0.0)[2]
+        scale = max(self.model.length.value(0.0), 1.0)
+        for _ in range(50):
+            f = self.forces(0.0, q, v, a, jacobian=True)
+            jac = np.hstack([f.dq[np.ix_(free, e)], f.da[np.ix_(free, rigid)]])
+            step = np.linalg.solve(jac, -f.residual[free])
+            q[e] += step[: e.size]
+            a[rigid] += step[e.size :]
+            if np.max(np.abs(step[: e.size]), initial=0.0) <= 1e-13 * scale:
+                return q
+        raise ValueError("initial.state = 'static': no equilibrium found in 50 Newton iterations")
+
+    def _rigid_initial_state(self) -> tuple[np.ndarray, np.ndarray]:
+        """q(0), qdot(0) with the beam straight and at rest in its frame."""
         q = np.zeros(self.n_coordinates)
         v = np.zeros(self.n_coordinates)
         model = self.model

@@ -26,7 +26,7 @@ MAX_ELEMENTS = 20000
 
 @dataclass(frozen=True)
 class InitialState:
-    """State at t = 0: the beam straight and undeformed in its frame.
+    """State at t = 0: the body angle and rate, and how the beam starts.
 
     Parameters
     ----------
@@ -34,10 +34,20 @@ class InitialState:
         Body angle theta(0) (rad). Ignored by a hub support (its profile gives it).
     theta_rate : float
         d theta / dt at t = 0 (rad/s). Ignored by a hub support.
+    state : str
+        ``"undeformed"`` (the paper's): the beam straight in its frame, at rest in it.
+        ``"static"``: the beam deformed in equilibrium of its loads at t = 0, with no
+        elastic velocity nor acceleration (see
+        :meth:`varbeam.formulation.system.AssembledSystem.initial_state`).
     """
 
     theta: float = 0.0
     theta_rate: float = 0.0
+    state: str = "undeformed"
+
+    def __post_init__(self) -> None:
+        if self.state not in ("undeformed", "static"):
+            raise ValueError(f"initial.state must be 'undeformed' or 'static', got {self.state!r}")
 
 
 @dataclass(frozen=True)

@@ -275,10 +275,15 @@ class SupportSection(Section):
 
 
 class InitialSection(Section):
-    """[initial]: body angle and rate at t = 0 (beam straight, undeformed)."""
+    """[initial]: body angle and rate at t = 0, and how the beam starts."""
 
     theta: float = Field(0.0, description="theta(0), rad")
     theta_rate: float = Field(0.0, description="dtheta/dt at t = 0, rad/s")
+    state: Literal["undeformed", "static"] = Field(
+        "undeformed",
+        description="'undeformed' (straight, the paper's) or 'static' (in equilibrium of its "
+        "loads and of the initial motion, no elastic velocity nor acceleration)",
+    )
 
 
 class MeshSection(Section):
@@ -505,7 +510,7 @@ class Scenario(Section):
             elements=self.mesh.elements,
             gravity=tuple(self.loads.gravity),
             tip=tip,
-            initial=InitialState(self.initial.theta, self.initial.theta_rate),
+            initial=InitialState(self.initial.theta, self.initial.theta_rate, self.initial.state),
             min_length=self.length_profile.min_length,
             tip_load=self.tip_load.to_load() if self.tip_load is not None else None,
         )
