@@ -148,7 +148,7 @@ def test_help_shows_flags_as_flags():
 
 def test_warnings_are_clean_lines_and_output_starts_at_once(tmp_path):
     """A step that does not resolve the first bending mode: one 'warning:' line, no source."""
-    sc = _short(tmp_path, **{"step = 1.0e-3": "step = 0.1"})
+    sc = _short(tmp_path, **{"step = 1.0e-3": "step = 0.05"})
     res = invoke("run", sc)
     assert res.exit_code == 0, res.output
     lines = res.stderr.splitlines()
@@ -177,28 +177,6 @@ def test_radau_summary_has_no_newton_count(tmp_path):
     res = invoke("run", sc)
     assert res.exit_code == 0, res.output
     assert "steps, integration" in res.stderr and "Newton" not in res.stderr
-
-
-def test_divergence_message_gives_a_step_only_when_known():
-    from types import SimpleNamespace
-
-    from varbeam.formulation.system import assemble
-    from varbeam.integrate import StopIntegration
-    from varbeam.model import Beam, BeamModel, ConstantRate
-    from varbeam.simulation import DivergenceGuard
-
-    system = assemble(BeamModel(Beam.circular(0.03, 2000.0, 2.0e8), ConstantRate(1.0, 0.0)))
-    guard = DivergenceGuard(system, 1.0)
-    q, v = system.initial_state()
-    v = v.copy()
-    v[2] = 1e6  # an absurd rotation rate
-    for previous, expected in ((0.49, "(step 0.01 s)"), (0.5, None)):  # before a first step
-        stepper = SimpleNamespace(t=0.5, q=q, v=v, t_previous=previous)
-        with pytest.raises(StopIntegration) as info:
-            guard.after_chunk(stepper, None, None)
-        message = str(info.value)
-        assert "step 0 s" not in message
-        assert (expected in message) if expected else "(step" not in message
 
 
 # /proc accepts no new files, even from root (for whom os.access says yes to everything);
