@@ -205,9 +205,7 @@ def _compare(ctx: Context, trees: dict[str, Path]) -> None:
         ctx.add(CASE, None, "build", n, built["build_s"], None, peak_mb=built["peak_mb"])
         if n == 10000:
             ctx.target(f"{CASE}: build n = 10000", built["build_s"], 1.0, "s", "<")
-            ctx.target(
-                f"{CASE}: build memory n = 10000", built["peak_mb"], 200.0, "MB", "<"
-            )
+            ctx.target(f"{CASE}: build memory n = 10000", built["peak_mb"], 200.0, "MB", "<")
     print_table(
         f"{CASE}: {CANDIDATE or 'this tree'} against {BASELINE} "
         f"(medians of {rounds} alternating rounds)",

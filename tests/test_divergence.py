@@ -36,6 +36,7 @@ KRB = {
         "youngs_modulus": 7.0e10,
         "area": 1.2e-3,
         "second_moment": 2.0e-7,
+        "strain": "linear",  # the quadratic strain keeps this spin-up bounded
     },
     "length_profile": {"kind": "constant_rate", "rate": 0.0},
     "support": {"kind": "hub", "angle": {"kind": "spin_up", "final_rate": 6.0, "duration": 15.0}},

@@ -139,6 +139,32 @@ def step_limits(system: AssembledSystem, shortest: float, longest: float):
     return (pend.pendulum, pend.length), (elas.first_elastic, elas.length)
 
 
+def linear_strain_advice(system: AssembledSystem, shortest: float, longest: float) -> list[str]:
+    """Why the linear strain cannot do this scenario, if it cannot (one line each).
+
+    The paper's strain u_X has no geometric stiffening: a beam hanging under a heavy
+    load, or its own weight, is statically unstable (negative stiffness about the
+    hanging rest state), and a hub turning faster than the first bending frequency
+    leaves the chordwise mode with omega^2 = omega_0^2 - Omega^2 < 0.
+    """
+    from .formulation.modes import system_frequencies
+
+    model = system.model
+    if model.beam.strain != "linear":
+        return []
+    advice = []
+    for length in sorted({shortest, longest}, reverse=True):
+        found = system_frequencies(system, length)
+        if found.unstable:
+            advice.append(
+                f"beam.strain = 'linear' has no geometric stiffening: the beam under its loads "
+                f"is statically unstable at L = {length:.4g} m in that model and the run will "
+                "diverge; use beam.strain = 'quadratic'"
+            )
+            break
+    return advice
+
+
 def preflight(
     scenario: Scenario, model: BeamModel, system: AssembledSystem | None = None
 ) -> tuple[float, str | None, list[str]]:
@@ -171,7 +197,22 @@ def preflight(
     s = scenario.solver
     if system is None:
         system = build_system(scenario, model).system
-    (w_p, L_p), (w_e, L_e) = step_limits(system, *run_length_range(model, t_run))
+    shortest, longest = run_length_range(model, t_run)
+    (w_p, L_p), (w_e, L_e) = step_limits(system, shortest, longest)
+    warnings_ += linear_strain_advice(system, shortest, longest)
+    angle = model.support.prescribed().get("frame.theta")
+    if model.beam.strain == "linear" and angle is not None:
+        times = np.linspace(0.0, t_run, 401)
+        rate = max(abs(angle.rate_at(float(t))) for t in times)
+        from .formulation.modes import system_frequencies
+
+        first = system_frequencies(system, longest).first_elastic
+        if rate > first:
+            warnings_.append(
+                f"beam.strain = 'linear' has no geometric stiffening: the hub reaches "
+                f"{rate:.4g} rad/s, above the first bending frequency {first:.4g} rad/s "
+                f"(L = {longest:.4g} m), where that model diverges; use beam.strain = 'quadratic'"
+            )
     nyquist = np.pi / scenario.output.interval
     if np.isfinite(w_e) and w_e > nyquist:
         warnings_.append(

@@ -254,7 +254,7 @@ def test_crane_hoist_follows_the_rigid_variable_length_pendulum():
     6.0e-4 rad over the run, the swing growing from 10 to 33.88 degrees in both. The
     root tangent theta differs by up to 4 mrad: the wire bends in a boundary layer of
     width sqrt(EI / T) = 0.23 m at the clamp. The linear strain cannot hang the hook at
-    all (the tension does not stiffen it): that run stops as diverging."""
+    all (the tension does not stiffen it): that run is stopped at 0.16 s."""
     from tests.integrate.rigid_models import rigid_pendulum
     from varbeam import modified
     from varbeam.scenario import load_scenario
@@ -272,4 +272,46 @@ def test_crane_hoist_follows_the_rigid_variable_length_pendulum():
     assert np.degrees(np.max(np.abs(chord + np.pi / 2))) == pytest.approx(swing, abs=0.05)
     short = {"beam.strain": "linear", "solver.t_end": 1.0, "output.snapshots": [0.0]}
     linear = simulate(modified(sc, short))
-    assert not linear.complete and "diverging" in linear.message
+    assert not linear.complete and "left the model's range" in linear.message
+
+
+def test_the_linear_strain_says_before_the_run_what_it_cannot_do():
+    """One warning line suggesting the quadratic strain: a hanging wire with a heavy hook
+    (statically unstable in the linear model) and a hub faster than the first bending
+    frequency (Kane-Ryan-Banerjee: 6 against 3.80 rad/s); none for the paper's cases."""
+    from varbeam import modified
+    from varbeam.scenario import load_scenario, parse_scenario
+    from varbeam.simulation import preflight
+
+    def notes(sc):
+        return [n for n in preflight(sc, sc.to_model())[2] if "beam.strain = 'linear'" in n]
+
+    hoist = modified(load_scenario("crane-hoist"), {"beam.strain": "linear"})
+    assert any("statically unstable" in n and "'quadratic'" in n for n in notes(hoist))
+    spin = parse_scenario(
+        """
+[beam]
+length = 10.0
+density = 3000.0
+youngs_modulus = 7.0e10
+area = 4.0e-4
+second_moment = 2.0e-7
+strain = "linear"
+[support]
+kind = "hub"
+[support.angle]
+kind = "spin_up"
+final_rate = 6.0
+duration = 15.0
+[loads]
+gravity = [0.0, 0.0]
+[solver]
+t_end = 20.0
+""",
+        "kane",
+    )
+    found = notes(spin)
+    assert len(found) == 1 and "6 rad/s, above the first bending frequency 3.798" in found[0]
+    assert notes(modified(spin, {"beam.strain": "quadratic"})) == []
+    for name in ("spaghetti", "reverse-spaghetti", "crane-payload", "crane-trolley"):
+        assert notes(load_scenario(name)) == [], name

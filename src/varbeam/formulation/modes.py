@@ -57,11 +57,15 @@ class SystemFrequencies:
         0 for a free rotation without gravity).
     elastic : ndarray
         Elastic frequencies, lowest first.
+    unstable : int
+        Directions of negative stiffness (statically unstable: reported as
+        frequency 0).
     """
 
     length: float
     rigid: np.ndarray
     elastic: np.ndarray
+    unstable: int = 0
 
     @property
     def pendulum(self) -> float:
@@ -114,10 +118,11 @@ def system_frequencies(system: AssembledSystem, length: float) -> SystemFrequenc
     M = f.da[np.ix_(free, free)]
     lam = sla.eigh(0.5 * (K + K.T), 0.5 * (M + M.T), eigvals_only=True)
     omega = np.sqrt(np.clip(lam, 0.0, None))
+    unstable = int(np.sum(lam < -1e-9 * np.max(np.abs(lam))))
     e = coords["beam.e"]
     elastic = set(range(e.start, e.stop))
     n_rigid = sum(1 for i in free if int(i) not in elastic)
-    return SystemFrequencies(float(length), omega[:n_rigid], omega[n_rigid:])
+    return SystemFrequencies(float(length), omega[:n_rigid], omega[n_rigid:], unstable)
 
 
 def frequency_table(
