@@ -27,9 +27,8 @@ import dataclasses
 from dataclasses import dataclass
 
 import numpy as np
-import scipy.linalg as sla
 
-from ..model import ConstantRate, TipBody
+from ..model import TipBody
 from .shape_integrals import shape_integrals
 from .system import AssembledSystem, assemble
 
@@ -79,30 +78,40 @@ class SystemFrequencies:
         return float(self.elastic[0]) if self.elastic.size else float("inf")
 
 
-def _system_at(system: AssembledSystem, length: float) -> AssembledSystem:
-    """The same model (support, payload, loads, reduction) held at the constant length."""
-    model = dataclasses.replace(
-        system.model,
-        length=ConstantRate(float(length), 0.0),
-        initial=dataclasses.replace(system.model.initial, state="undeformed"),
-    )
-    if not system.integrals.is_reduced and model.elements > MAX_DENSE_ELEMENTS:
-        model = dataclasses.replace(model, elements=MAX_DENSE_ELEMENTS)
-        return assemble(model, shape_integrals(MAX_DENSE_ELEMENTS), system.label)
-    return assemble(model, system.integrals, system.label)
+def _generalized_eigenvalues(K: np.ndarray, M: np.ndarray) -> np.ndarray:
+    """Eigenvalues of K x = lambda M x, M symmetric positive definite, ascending.
+
+    By the Cholesky factor M = C C^T: the eigenvalues of C^-1 K C^-T (NumPy's LAPACK;
+    SciPy's eigh would do the same, but importing scipy.linalg costs 0.14 s at the
+    start of every run).
+    """
+    C = np.linalg.cholesky(M)
+    left = np.linalg.solve(C, K)
+    return np.linalg.eigvalsh(np.linalg.solve(C, left.T))
+
+
+def _coarse(system: AssembledSystem) -> AssembledSystem:
+    """The system itself, or the same model on MAX_DENSE_ELEMENTS elements if finer."""
+    if system.integrals.is_reduced or system.model.elements <= MAX_DENSE_ELEMENTS:
+        return system
+    model = dataclasses.replace(system.model, elements=MAX_DENSE_ELEMENTS)
+    return assemble(model, shape_integrals(MAX_DENSE_ELEMENTS), system.label)
 
 
 def system_frequencies(system: AssembledSystem, length: float) -> SystemFrequencies:
     """Frequencies (rad/s) of ``system`` linearised about rest at ``length`` (m).
 
-    See the module docstring for the state linearised about.
+    See the module docstring for the state linearised about. The kernels are
+    evaluated with the beam held at ``length`` (no feed), so nothing is assembled anew.
     """
-    held = _system_at(system, length)
+    held = _coarse(system)
     coords = held.coordinates
     model = held.model
-    q, _ = held.initial_state()
-    q = np.array(q, dtype=float)
-    q[coords["beam.e"]] = 0.0
+    q = np.zeros(held.n_coordinates)
+    q[coords.index("frame.theta")] = model.initial.theta
+    if isinstance(model.tip, TipBody):
+        q[coords.index("tip.phi")] = model.tip.angle
+    q[held.prescribed] = held.prescribed_motion(0.0)[0]
     g = np.asarray(model.gravity, dtype=float)
     free = held.free
     if np.any(g != 0.0):
@@ -113,10 +122,10 @@ def system_frequencies(system: AssembledSystem, length: float) -> SystemFrequenc
         if isinstance(model.tip, TipBody):
             q[coords.index("tip.phi")] = hanging
     zero = np.zeros_like(q)
-    f = held.forces(0.0, q, zero, zero, jacobian=True)
+    f = held.forces(0.0, q, zero, zero, jacobian="modal", length=float(length))
     K = f.dq[np.ix_(free, free)]
     M = f.da[np.ix_(free, free)]
-    lam = sla.eigh(0.5 * (K + K.T), 0.5 * (M + M.T), eigvals_only=True)
+    lam = _generalized_eigenvalues(0.5 * (K + K.T), 0.5 * (M + M.T))
     omega = np.sqrt(np.clip(lam, 0.0, None))
     unstable = int(np.sum(lam < -1e-9 * np.max(np.abs(lam))))
     e = coords["beam.e"]
@@ -146,17 +155,17 @@ def frequency_table(
 def interpolate_frequencies(table: tuple[np.ndarray, np.ndarray], length: np.ndarray) -> np.ndarray:
     """Frequencies of a :func:`frequency_table` at the lengths ``length`` (m).
 
-    Piecewise-cubic (monotone, PCHIP) in log(omega) against log(L): exact for a pure
-    power law such as the bending frequencies of a beam without gravity or payload,
-    and within 1e-6 relative of the eigensolution for the seed cases with gravity
-    (25 lengths over a factor 1.5 or 2). Lengths outside the table are clamped to it.
+    Piecewise linear in log(omega) against log(L): exact for a pure power law such as
+    the bending frequencies of a beam without gravity or payload; with gravity the
+    error is the curvature of log(omega) in log(L) times (spacing)^2 / 8, about 1e-5
+    relative for the seed cases (25 lengths over a factor 1.5). Lengths outside the
+    table are clamped to it.
     """
-    from scipy.interpolate import PchipInterpolator
-
     lengths, freq = table
     length = np.asarray(length, dtype=float)
     if lengths.size == 1 or freq.size == 0:
         return np.broadcast_to(freq[:1], (length.size, freq.shape[1])).copy()
     x = np.log(np.clip(length, lengths[0], lengths[-1]))
     logf = np.log(np.clip(freq, 1e-300, None))
-    return np.exp(PchipInterpolator(np.log(lengths), logf, axis=0)(x))
+    grid = np.log(lengths)
+    return np.exp(np.stack([np.interp(x, grid, column) for column in logf.T], axis=1))

@@ -13,6 +13,7 @@ Band storage: ``band[i, kb + j - i]`` is entry (i, j) for |i - j| <= kb.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from functools import cached_property
 
 import numpy as np
 
@@ -98,7 +99,15 @@ class BandMatrix:
 
     def rmatmat(self, x: np.ndarray) -> np.ndarray:
         """A^T @ x."""
-        return self.transpose().matmat(x)
+        return self.T.matmat(x)
+
+    def __matmul__(self, x: np.ndarray) -> np.ndarray:
+        return self.matmat(x)
+
+    @cached_property
+    def T(self) -> BandMatrix:
+        """The transpose (computed once)."""
+        return self.transpose()
 
     def transpose(self) -> BandMatrix:
         n, kb = self.shape[0], self.half_bandwidth
@@ -183,7 +192,15 @@ class AugmentedOperator:
 
     def rmatmat(self, x: np.ndarray) -> np.ndarray:
         """X^T @ x."""
-        return self.transpose().matmat(x)
+        return self.T.matmat(x)
+
+    def __matmul__(self, x: np.ndarray) -> np.ndarray:
+        return self.matmat(x)
+
+    @cached_property
+    def T(self) -> AugmentedOperator:
+        """The transpose (computed once)."""
+        return self.transpose()
 
     def transpose(self) -> AugmentedOperator:
         return AugmentedOperator(self.col0.copy(), self.row0.copy(), self.block.transpose())

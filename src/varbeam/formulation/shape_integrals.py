@@ -49,6 +49,7 @@ band.
 from __future__ import annotations
 
 from dataclasses import dataclass, fields, replace
+from functools import cached_property
 
 import numpy as np
 
@@ -143,6 +144,12 @@ class ShapeIntegrals:
         if self.basis is None:
             return np.asarray(eta)
         return np.asarray(eta) @ self.basis.T
+
+    @cached_property
+    def for_products(self) -> ShapeIntegrals:
+        """These integrals as fast as possible for matrix-vector products: dense for small
+        discretisations (up to 400 coordinates), banded otherwise (post-processing)."""
+        return self.dense() if self.size <= 400 else self
 
     def dense(self) -> ShapeIntegrals:
         """The same integrals with every operator as a dense ndarray (small meshes, tests)."""

@@ -562,13 +562,18 @@ class AssembledSystem:
         v: np.ndarray,
         a: np.ndarray,
         jacobian: bool | str = False,
+        length: float | None = None,
     ) -> Forces:
         """F(t, q, qdot, qddot) and, if asked, its dense Jacobians, from the kernels.
 
-        ``jacobian``: True for dF/dq, dF/dv, dF/da; ``"mass"`` for dF/da only.
+        ``jacobian``: True for dF/dq, dF/dv, dF/da; ``"mass"`` for dF/da only;
+        ``"modal"`` for dF/dq and dF/da (a linearisation). With ``length`` (m) the beam
+        is held at that length (L' = L'' = 0) instead of its profile's at t.
         """
         cs, ws = self.compiled, self._ws
         td = self.time_data(t, ws)
+        if length is not None:
+            td[TD_L], td[TD_LD], td[TD_LDD] = float(length), 0.0, 0.0
         q, v, a = (np.ascontiguousarray(x, dtype=float) for x in (q, v, a))
         system_residual(cs.components, float(t), td, q, v, a, ws.forces)
         out = Forces(
@@ -580,7 +585,7 @@ class AssembledSystem:
             return out
         weights = {"dq": (1.0, 0.0, 0.0), "dv": (0.0, 1.0, 0.0), "da": (0.0, 0.0, 1.0)}
         for name, (cq, cv, ca) in weights.items():
-            if jacobian == "mass" and name != "da":
+            if (jacobian == "mass" and name != "da") or (jacobian == "modal" and name == "dv"):
                 continue
             system_tangent(cs.components, float(t), td, q, v, a, cq, cv, ca, ws.forces)
             setattr(out, name, dense_jacobian(cs, ws))

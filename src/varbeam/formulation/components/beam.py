@@ -642,7 +642,7 @@ def feed_power(
     g0 : float
         G[0] (m/s^2).
     """
-    I = integrals
+    I = integrals.for_products
     rho_a, ei, ea, gx, gy = constants[:5]
     L, Ld, Ldd = length
     th, thd, thdd = theta
@@ -662,12 +662,12 @@ def feed_power(
     root = I.root_slope @ et
     gamma_vec = (
         I.mean.T @ ab0
-        + I.transport.rmatmat(alpha)
-        + I.flux.matmat(gamma1)
-        - I.transport_rot.rmatmat(delta)
-        + I.flux_rot.matmat(delta1)
+        + I.transport.T @ alpha
+        + I.flux @ gamma1
+        - I.transport_rot.T @ delta
+        + I.flux_rot @ delta1
     )
-    e_term = beta * beta * (1.5 * et @ I.flux.matmat(et) - 0.5 * root @ root)
+    e_term = beta * beta * (1.5 * et @ (I.flux @ et) - 0.5 * root @ root)
     mu = rho_a * L
     integral = mu * Ld * (g0 + (et @ gamma_vec + e_term) / L)
     v0 = R[1] + beta * (A @ root)
@@ -686,9 +686,9 @@ def feed_power(
         eps = du / L + 0.5 * dw**2 / L**2
         w_xi = np.tile(weight / n, n)
         d_axial = ea * np.sum(w_xi * eps * (0.5 * eps - du / L - dw**2 / L**2))
-        d_bending = -1.5 * ei / L**4 * elastic @ I.bending.matmat(elastic)
+        d_bending = -1.5 * ei / L**4 * elastic @ (I.bending @ elastic)
         return float(integral + inflow + Ld * (d_bending + d_axial))
-    dK_e = Ld * (-3.0 * ei / L**4 * I.bending.matmat(elastic) - ea / L**2 * I.axial.matmat(elastic))
+    dK_e = Ld * (-3.0 * ei / L**4 * (I.bending @ elastic) - ea / L**2 * (I.axial @ elastic))
     return float(integral + inflow + 0.5 * elastic @ dK_e)
 
 
@@ -696,7 +696,7 @@ def damping_power(integrals: ShapeIntegrals, constants: np.ndarray, L: float, ed
     """Power (W) dissipated by the Rayleigh damping, edot^T D edot."""
     rho_a, ei, ea = constants[:3]
     dmass, dstiff = constants[5], constants[6]
-    I = integrals
-    K_ed = ei / L**3 * I.bending.matmat(ed) + ea / L * I.axial.matmat(ed)
-    M_ed = I.mass.block.matmat(ed)
+    I = integrals.for_products
+    K_ed = ei / L**3 * (I.bending @ ed) + ea / L * (I.axial @ ed)
+    M_ed = (I.mass @ np.concatenate(([0.0], ed)))[1:]
     return float(ed @ (dmass * rho_a * L * M_ed + dstiff * K_ed))
