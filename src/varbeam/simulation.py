@@ -214,7 +214,7 @@ def preflight(
                 f"(L = {longest:.4g} m), where that model diverges; use beam.strain = 'quadratic'"
             )
     nyquist = np.pi / scenario.output.interval
-    if np.isfinite(w_e) and w_e > nyquist:
+    if np.isfinite(w_e) and w_e > nyquist and scenario.output.loads == "samples":
         warnings_.append(
             f"output.interval = {scenario.output.interval:g} s samples frequencies up to "
             f"{nyquist:.4g} rad/s (Nyquist, pi / interval), below the system's first elastic "
@@ -275,6 +275,9 @@ def _check_run_size(scenario: Scenario, model: BeamModel, t_run: float) -> None:
     coordinates = 3 + 3 * model.elements + 1  # R, theta, nodes (+ a tip body), at most
     row_bytes = 8.0 * (3 * coordinates + 3)  # q, qdot, qddot and the multipliers
     samples = t_run / o.interval + len(o.snapshots) + 2
+    if o.loads == "averaged":  # the fine samples of the averages are held too
+        fixed = s.method == "generalized-alpha" and not s.adaptive
+        samples *= min(64, max(2, int(np.ceil(o.interval / s.step)) if fixed else 16)) + 2
     if samples * row_bytes > MAX_OUTPUT_BYTES:
         raise ScenarioError(
             f"output.interval = {o.interval:g} s gives {samples:.3g} samples up to "
@@ -291,6 +294,22 @@ def output_times(scenario: Scenario, t_end: float) -> np.ndarray:
     extra = [s for s in scenario.output.snapshots if s <= t_end]
     times = np.unique(np.concatenate([grid, [t_end], extra]))
     # merge times closer than a nanosecond (round-off of the grid)
+    keep = np.concatenate([[True], np.diff(times) > 1e-9])
+    return times[keep]
+
+
+def averaging_times(scenario: Scenario, t_end: float) -> np.ndarray:
+    """The fine grid of an ``output.loads = "averaged"`` run: the output times, the ends
+    of their averaging windows, and an even number of points per interval, about one
+    per fixed step (16 per interval with adaptive steps or Radau, at most 64)."""
+    s, interval = scenario.solver, scenario.output.interval
+    fixed = s.method == "generalized-alpha" and not s.adaptive
+    per = int(np.ceil(interval / s.step)) if fixed else 16
+    per = min(64, max(2, per + per % 2))
+    coarse = output_times(scenario, t_end)
+    edges = np.concatenate([coarse - 0.5 * interval, coarse + 0.5 * interval])
+    sub = (interval / per) * np.arange(int(np.floor(t_end * per / interval + 1e-9)) + 1)
+    times = np.unique(np.concatenate([coarse, sub, edges[(edges > 0.0) & (edges < t_end)]]))
     keep = np.concatenate([[True], np.diff(times) > 1e-9])
     return times[keep]
 
@@ -496,6 +515,10 @@ def _run(
     # table for partial files, the final file and a resumed run
     table = frequency_table(system, *run_length_range(system.model, t_end))
 
+    averaging = scenario.output.loads == "averaged"
+    average = (output_times(scenario, t_end), scenario.output.interval) if averaging else None
+    sample_times = averaging_times(scenario, t_end) if averaging else output_times(scenario, t_end)
+
     def make_result(raw: RawSolution, series=None) -> SimulationResult:
         return build_result(
             system,
@@ -506,6 +529,7 @@ def _run(
             mode_frequencies=disc.mode_frequencies(),
             series=series,
             frequency_table=table,
+            average=average,
         )
 
     observers: list = [DivergenceGuard(system, t_end)]
@@ -525,11 +549,16 @@ def _run(
         observers.append(recorder)
     elif checkpoint_every is not None:
         raise ScenarioError("--checkpoint-every needs an output file (--output RUN.nc)")
+    if averaging and (checkpoint_every is not None or previous is not None):
+        raise ScenarioError(
+            'output.loads = "averaged" cannot be checkpointed yet (a resumed run would '
+            'lack the fine samples of its first part); use output.loads = "samples"'
+        )
     with _terminate_as_interrupt():
         raw = integrate(
             stepper,
             t_end,
-            output_times(scenario, t_end),
+            sample_times,
             progress=progress,
             observers=observers,
             previous=previous,

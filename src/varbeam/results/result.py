@@ -234,6 +234,58 @@ def compute_series(
     return values
 
 
+#: Series that carry the elastic vibration's frequencies (averaged on request).
+VIBRATING_SERIES = (
+    "pin_force_x",
+    "pin_force_y",
+    "root_moment",
+    "root_axial_force",
+    "tip_u",
+    "tip_w",
+    "hub_torque",
+)
+
+
+def interval_averages(
+    t: np.ndarray, values: np.ndarray, centres: np.ndarray, interval: float
+) -> np.ndarray:
+    """Means of ``values(t)`` over [c - interval/2, c + interval/2] for each centre c.
+
+    Trapezoid rule over the samples in each window (the windows' ends must be sample
+    times; they are clipped to the samples' range, so the first and the last window
+    are halves).
+    """
+    cumulative = np.concatenate([[0.0], np.cumsum(0.5 * (values[1:] + values[:-1]) * np.diff(t))])
+    lo = np.clip(centres - 0.5 * interval, t[0], t[-1])
+    hi = np.clip(centres + 0.5 * interval, t[0], t[-1])
+    width = hi - lo
+    mean = (np.interp(hi, t, cumulative) - np.interp(lo, t, cumulative)) / np.where(
+        width > 0.0, width, 1.0
+    )
+    return np.where(width > 0.0, mean, np.interp(centres, t, values))
+
+
+def averaged(
+    raw: RawSolution, values: dict[str, np.ndarray], centres: np.ndarray, interval: float
+) -> tuple[RawSolution, dict[str, np.ndarray]]:
+    """The samples at the ``centres`` (s) of a finely sampled run, with the load series
+    averaged over the output interval around each (``output.loads = "averaged"``)."""
+    import dataclasses
+
+    reached = centres[centres <= raw.time[-1] + 1e-12] if raw.time.size else centres[:0]
+    rows = np.searchsorted(raw.time, reached - 1e-12)
+    coarse = dataclasses.replace(
+        raw, time=raw.time[rows], q=raw.q[rows], v=raw.v[rows], a=raw.a[rows], lam=raw.lam[rows]
+    )
+    out = {}
+    for name, series in values.items():
+        if name in VIBRATING_SERIES and raw.time.size > 1:
+            out[name] = interval_averages(raw.time, series, reached, interval)
+        else:
+            out[name] = series[rows]
+    return coarse, out
+
+
 def build_result(
     system: AssembledSystem,
     raw: RawSolution,
@@ -243,6 +295,7 @@ def build_result(
     mode_frequencies: tuple[np.ndarray, np.ndarray] | None = None,
     series: dict[str, np.ndarray] | None = None,
     frequency_table: tuple[np.ndarray, np.ndarray] | None = None,
+    average: tuple[np.ndarray, float] | None = None,
 ) -> SimulationResult:
     """Post-process a raw solution into a :class:`SimulationResult`.
 
@@ -269,12 +322,27 @@ def build_result(
         (:func:`varbeam.formulation.modes.frequency_table`), interpolated in L into
         ``system_frequency(time, system_mode)``; by default computed over the lengths
         of the samples.
+    average : (ndarray, float), optional
+        (output times (s), interval (s)): ``raw`` samples the run finely; the result
+        keeps the states at the output times and the load series (:data:`VIBRATING_SERIES`)
+        as their averages over the interval around each output time.
     """
+    values = (
+        series
+        if series is not None
+        else compute_series(system, raw.time, raw.q, raw.v, raw.a, raw.lam)
+    )
+    if average is not None:
+        raw, values = averaged(raw, values, *average)
     t, q = raw.time, raw.q
     model = system.model
-    values = series if series is not None else compute_series(system, t, q, raw.v, raw.a, raw.lam)
     data: dict[str, xr.Variable] = {
-        name: _series(values[name], unit, desc)
+        name: _series(
+            values[name],
+            unit,
+            desc
+            + (" (mean over the output interval)" if average and name in VIBRATING_SERIES else ""),
+        )
         for name, (unit, desc) in series_units(system).items()
     }
 

@@ -413,6 +413,11 @@ class OutputSection(Section):
     interval: Positive = Field(0.01, description="output interval, s, > 0")
     snapshots: list[float] = Field(default_factory=list, description="shape times, s")
     stations: int = Field(51, ge=2, le=10001, description="stations along the beam, 2..10001")
+    loads: Literal["samples", "averaged"] = Field(
+        "samples",
+        description="pin force, root loads and tip deflection: exact samples, or their means "
+        "over each output interval (no aliasing of the elastic vibration)",
+    )
 
 
 class Scenario(Section):
