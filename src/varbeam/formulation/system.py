@@ -146,7 +146,7 @@ class CompiledSystem(NamedTuple):
 @kernel
 def evaluate_time(length: ProfileSet, support: SupportOperators, t: float, td: np.ndarray) -> int:
     """Time data at t (s): L, L', L'' and the support's b, b', b'' into ``td``."""
-    L, Ld, Ldd, ok = profile_eval(length, 0, t)
+    L, Ld, Ldd, ok = profile_eval(length, np.int64(0), t)  # not a literal: one compile
     td[TD_L], td[TD_LD], td[TD_LDD] = L, Ld, Ldd
     if not ok:
         return LENGTH_UNDEFINED

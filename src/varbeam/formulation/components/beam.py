@@ -189,7 +189,7 @@ def pack_beam(
     )
 
 
-@kernel(inline=True)
+@kernel
 def _quadratic_axial_residual(op: BeamOperators, L: float, et: np.ndarray, res: np.ndarray):
     """Add dU_a/de of U_a = (EA L / 2) int (u'/L + w'^2 / (2 L^2))^2 dxi (' = d/dxi).
 
@@ -231,7 +231,7 @@ def _quadratic_axial_residual(op: BeamOperators, L: float, et: np.ndarray, res: 
             res[e0 + a + 2] += f_w1
 
 
-@kernel(inline=True)
+@kernel
 def _quadratic_axial_tangent(op: BeamOperators, L: float, et: np.ndarray, cq: float, jee):
     """Add cq d2U_a/de2 = cq EA L int (B^T B + eps N_w'^T N_w' / L^2), B = N_u'/L + w' N_w'/L^2."""
     ea = op.constants[2]

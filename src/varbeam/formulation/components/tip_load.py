@@ -38,18 +38,13 @@ class TipLoadOperators(NamedTuple):
     point: TipPoint
 
 
-@kernel(inline=True)
+@kernel
 def tip_load_values(op: TipLoadOperators, t: float, theta: float) -> tuple[float, float, float]:
     """(f x, f y, M): the load as a body-frame tip force *against* the motion (N), torque."""
-    values = (0.0, 0.0, 0.0)
-    for j in range(3):  # a loop index, not literals: one compiled profile_eval
-        f, _, _, _ = profile_eval(op.profiles, j, t)
-        values = (
-            (f, values[1], values[2])
-            if j == 0
-            else ((values[0], f, values[2]) if j == 1 else (values[0], values[1], f))
-        )
-    fx, fy, torque = values
+    # int64 indices, not literals: one compiled profile_eval for all callers
+    fx = profile_eval(op.profiles, np.int64(0), t)[0]
+    fy = profile_eval(op.profiles, np.int64(1), t)[0]
+    torque = profile_eval(op.profiles, np.int64(2), t)[0]
     if op.body_frame:
         return -fx, -fy, torque
     c = math.cos(theta)
