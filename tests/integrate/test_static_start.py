@@ -58,3 +58,23 @@ def test_static_start_keeps_the_initial_rates_and_angles():
     assert res["theta_rate"].values[0] == pytest.approx(0.5, abs=0.0)
     assert res["tip_body_angle"].values[0] == pytest.approx(sc.tip_body.angle, abs=0.0)
     assert abs(res["tip_w"].values[0]) > 1e-4  # deformed from the start
+
+
+def test_static_start_converges_on_a_fine_mesh():
+    """The Newton solve of the static start stops at the round-off floor of its solve,
+    which rises with the mesh's conditioning (1e10 at 200 elements): it used to wander
+    there and report no equilibrium."""
+    from varbeam import modified
+    from varbeam.scenario import load_scenario
+    from varbeam.simulation import simulate
+
+    sc = modified(
+        load_scenario("spaghetti"),
+        {
+            "mesh.elements": 200,
+            "initial.state": "static",
+            "solver.t_end": 0.02,
+            "output.snapshots": [0.0],
+        },
+    )
+    assert simulate(sc).complete

@@ -49,3 +49,20 @@ def test_averaged_loads_are_not_checkpointed(tmp_path):
     )
     with pytest.raises(ScenarioError, match="cannot be checkpointed"):
         simulate(sc, output=tmp_path / "run.nc", checkpoint_every=0.1)
+
+
+def test_the_output_rows_are_the_samples_nearest_the_output_times():
+    """Fine grids merge near-equal times and may keep the one an ulp below the output
+    time: the output row is the nearest sample, never the next one."""
+    import dataclasses
+
+    from varbeam.integrate.base import IntegratorStats
+    from varbeam.integrate.driver import RawSolution
+    from varbeam.results.result import averaged
+
+    t = np.array([0.0, 0.5, 1.0 - 1e-11, 1.5, 2.0])
+    q = t[:, None] * np.ones((1, 2))
+    raw = RawSolution(t, q, q, q, q[:, :1], True, "", IntegratorStats(), 0.0)
+    coarse, _ = averaged(raw, {"theta": t}, np.array([0.0, 1.0, 2.0]), 1.0)
+    assert np.allclose(coarse.time, [0.0, 1.0, 2.0], atol=1e-10)
+    assert dataclasses.is_dataclass(coarse)

@@ -701,14 +701,22 @@ class AssembledSystem:
         a = np.zeros(self.n_coordinates)
         a[self.prescribed] = self.prescribed_motion(0.0)[2]
         scale = max(self.model.length.value(0.0), 1.0)
+        previous = np.inf
         for _ in range(50):
             f = self.forces(0.0, q, v, a, jacobian=True)
             jac = np.hstack([f.dq[np.ix_(free, e)], f.da[np.ix_(free, rigid)]])
             step = np.linalg.solve(jac, -f.residual[free])
             q[e] += step[: e.size]
             a[rigid] += step[e.size :]
-            if np.max(np.abs(step[: e.size]), initial=0.0) <= 1e-13 * scale:
+            size = float(np.max(np.abs(step[: e.size]), initial=0.0))
+            if size <= 1e-13 * scale:
                 return q
+            # the round-off floor of the solve rises with the mesh's conditioning
+            # (condition number ~1e10 at 200 elements): a step that stopped shrinking
+            # quadratically, far below the deflection, has converged
+            if size > 0.5 * previous and size <= 1e-8 * max(scale, float(np.max(np.abs(q[e])))):
+                return q
+            previous = size
         raise ValueError("initial.state = 'static': no equilibrium found in 50 Newton iterations")
 
     def _rigid_initial_state(self) -> tuple[np.ndarray, np.ndarray]:

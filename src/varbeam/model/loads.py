@@ -21,7 +21,8 @@ class TipLoad:
         Counter-clockwise torque (N m); None for zero.
     frame : {"inertial", "body"}
         Frame of the force components: fixed (a wind, a pull on a line) or turning
-        with the beam's floating frame (a thruster on the tip).
+        with the beam's floating frame (the root tangent's direction, not the tip
+        section's: they differ by the small elastic slope w_X(L)).
     """
 
     force_x: Profile | None = None

@@ -273,7 +273,11 @@ def averaged(
     import dataclasses
 
     reached = centres[centres <= raw.time[-1] + 1e-12] if raw.time.size else centres[:0]
-    rows = np.searchsorted(raw.time, reached - 1e-12)
+    # the nearest sample (the fine grid merged near-equal times, keeping one of them)
+    right = np.clip(np.searchsorted(raw.time, reached), 0, max(raw.time.size - 1, 0))
+    left = np.clip(right - 1, 0, None)
+    closer_left = np.abs(raw.time[left] - reached) < np.abs(raw.time[right] - reached)
+    rows = np.where(closer_left, left, right)
     coarse = dataclasses.replace(
         raw, time=raw.time[rows], q=raw.q[rows], v=raw.v[rows], a=raw.a[rows], lam=raw.lam[rows]
     )
