@@ -187,3 +187,71 @@ def test_tip_load_is_minus_its_virtual_work(frame, rng):
         dq[k] = 1e-6
         grad[k] = (work(q + dq) - work(q - dq)) / 2e-6
     assert np.max(np.abs(share + grad)) < 1e-8 * max(1.0, np.abs(grad).max())
+
+
+def _reduced(model: BeamModel):
+    full = shape_integrals(model.elements)
+    basis = craig_bampton_basis(full, 2, 1, tip_boundary=model.tip is not None)
+    if model.beam.strain == "quadratic":
+        basis = with_stiffening_columns(full, basis)
+    return assemble(model, reduce(full, basis), label="cms")
+
+
+@pytest.mark.parametrize("name", ["beam", "quadratic", "tip-body", "hub", "trolley"])
+def test_dense_solve_eliminates_the_prescribed_coordinates(name, rng):
+    """The reduced model's solve (free coordinates only, multipliers afterwards) against
+    a dense solve of the whole saddle-point system [[J, C^T], [C, 0]]."""
+    from varbeam.formulation.system import (
+        dense_jacobian,
+        solve_iteration,
+        system_residual,
+        system_tangent,
+    )
+
+    system = _reduced(_models()[name])
+    cs = system.compiled
+    assert not cs.layout.banded
+    ws = system.workspace()
+    nq, nc = system.n_coordinates, system.n_multipliers
+    q = 0.3 * rng.normal(size=nq)
+    v, a = rng.normal(size=nq), rng.normal(size=nq)
+    td = system.time_data(0.7, ws)
+    system_residual(cs.components, 0.7, td, q, v, a, ws.forces)
+    system_tangent(cs.components, 0.7, td, q, v, a, 2e-3, 5e-2, 1.0, ws.forces)
+    C = system.constraint_jacobian(0.7, q)
+    saddle = np.block([[dense_jacobian(cs, ws), C.T], [C, np.zeros((nc, nc))]])
+    rhs = rng.normal(size=nq + nc)
+    ws.rhs[:] = rhs
+    assert solve_iteration(cs.layout, ws) == 0
+    expected = np.linalg.solve(saddle, rhs)
+    assert np.allclose(ws.sol, expected, rtol=0.0, atol=1e-12 * np.abs(expected).max())
+
+
+@pytest.mark.parametrize("name", ["quadratic", "quadratic-damped-hub", "beam", "damped"])
+def test_split_operator_loops_skip_only_zeros(name, rng):
+    """A reduced basis of purely axial and purely transverse columns has each elastic
+    entry in the direct or the crossed operators only: the kernels loop over the two
+    groups apart. It must give the fused loop's forces and tangents; the full model's
+    nodal band, where the groups overlap, keeps the fused loop."""
+    model = _models()[name]
+    assert not assemble(model).compiled.components.beam.split
+    system = _reduced(model)
+    op = system.compiled.components.beam
+    assert op.split
+    # the fused loop over every band position inside the matrix
+    ne, kb = op.n_elastic, op.half_bandwidth
+    rows = np.arange(ne)
+    lo, hi = np.maximum(0, kb - rows), np.minimum(2 * kb + 1, kb + ne - rows)
+    assert np.all((op.ranges[:, 0::2] >= lo[:, None]) & (op.ranges[:, 1::2] <= hi[:, None]))
+    full_band = np.stack([lo, hi, lo, hi], axis=1)
+    nq = system.n_coordinates
+    q = 0.3 * rng.normal(size=nq)
+    v, a = rng.normal(size=nq), rng.normal(size=nq)
+    split = system.forces(0.7, q, v, a, jacobian=True)
+    fused_op = op._replace(split=False, ranges=np.ascontiguousarray(full_band))
+    comp = system.compiled.components._replace(beam=fused_op)
+    system.compiled = system.compiled._replace(components=comp)
+    fused = system.forces(0.7, q, v, a, jacobian=True)
+    for x, y in ((split.residual, fused.residual), (split.dq, fused.dq), (split.dv, fused.dv)):
+        assert np.allclose(x, y, rtol=0.0, atol=1e-13 * np.abs(y).max())
+    assert np.allclose(split.da, fused.da, rtol=0.0, atol=1e-13 * np.abs(fused.da).max())

@@ -48,7 +48,7 @@ from .components.tip_load import (
 from .components.tip_mass import TipMassOperators, tip_mass_residual, tip_mass_tangent
 from .components.tip_point import pack_tip_point
 from .coordinates import CoordinateMap
-from .linalg import SOLVE_OK, bordered_solve, dense_lu, dense_lu_solve
+from .linalg import SOLVE_OK, SOLVE_SINGULAR, bordered_solve, dense_lu, dense_lu_solve
 from .shape_integrals import ShapeIntegrals, shape_integrals
 
 __all__ = [
@@ -101,6 +101,10 @@ class SolverLayout(NamedTuple):
         q indices of the border coordinates.
     prescribed : ndarray of int
         q indices of the constrained coordinates (one multiplier each).
+    prescribed_border : ndarray of int
+        Position in ``border`` of each prescribed coordinate.
+    free_border : ndarray of int
+        Positions in ``border`` of the border coordinates that are not prescribed.
     """
 
     n_coordinates: int
@@ -111,6 +115,8 @@ class SolverLayout(NamedTuple):
     e0: int
     border: np.ndarray
     prescribed: np.ndarray
+    prescribed_border: np.ndarray
+    free_border: np.ndarray
 
 
 class CompiledSystem(NamedTuple):
@@ -258,27 +264,56 @@ def solve_iteration(lay: SolverLayout, ws: Workspace) -> int:
         for l in range(nc):
             sol[nq + l] = xs[ne + nb + l]
         return SOLVE_OK
+    # Dense path (reduced models). Every constraint is q[prescribed] = b, so the
+    # prescribed increments are the constraint right-hand side s itself and the
+    # saddle-point system splits: J_ff x_f = r_f - J_fp s on the free coordinates
+    # (an LU of (nq - nc)^2 instead of (nq + nc)^2, which costs about a third), then
+    # the multipliers from the prescribed rows, lambda = r_p - J_pf x_f - J_pp s.
+    # Free unknowns are ordered [elastic, free border coordinates]; every entry of
+    # the matrix is written below (the elastic block's band is full), so it is never
+    # zeroed.
+    fb = lay.free_border
+    pb = lay.prescribed_border
+    nfb = fb.size
     d = ws.dense
-    d[:, :] = 0.0
-    nw = 2 * kb + 1
+    xf = ws.xs
+    jee, jeb, jbe, jbb = fs.jee, fs.jeb, fs.jbe, fs.jbb
     for i in range(ne):
-        for kk in range(max(0, kb - i), min(nw, kb + ne - i)):
-            d[e0 + i, e0 + i + kk - kb] = fs.jee[i, kk]
-        for col in range(nb):
-            d[e0 + i, border[col]] = fs.jeb[i, col]
-    for r in range(nb):
         for j in range(ne):
-            d[border[r], e0 + j] = fs.jbe[r, j]
-        for col in range(nb):
-            d[border[r], border[col]] = fs.jbb[r, col]
-    for l in range(nc):
-        d[presc[l], nq + l] = 1.0
-        d[nq + l, presc[l]] = 1.0
+            d[i, j] = jee[i, kb + j - i]
+        for col in range(nfb):
+            d[i, ne + col] = jeb[i, fb[col]]
+        acc = rhs[e0 + i]
+        for l in range(nc):
+            acc -= jeb[i, pb[l]] * rhs[nq + l]
+        xf[i] = acc
+    for r in range(nfb):
+        br = fb[r]
+        for j in range(ne):
+            d[ne + r, j] = jbe[br, j]
+        for col in range(nfb):
+            d[ne + r, ne + col] = jbb[br, fb[col]]
+        acc = rhs[border[br]]
+        for l in range(nc):
+            acc -= jbb[br, pb[l]] * rhs[nq + l]
+        xf[ne + r] = acc
     if dense_lu(d, ws.piv) != SOLVE_OK:
-        return 1
-    for i in range(nq + nc):
-        sol[i] = rhs[i]
-    dense_lu_solve(d, ws.piv, sol)
+        return SOLVE_SINGULAR
+    dense_lu_solve(d, ws.piv, xf)
+    for i in range(ne):
+        sol[e0 + i] = xf[i]
+    for r in range(nfb):
+        sol[border[fb[r]]] = xf[ne + r]
+    for l in range(nc):
+        sol[presc[l]] = rhs[nq + l]
+    for l in range(nc):
+        br = pb[l]
+        acc = rhs[presc[l]]
+        for j in range(ne):
+            acc -= jbe[br, j] * sol[e0 + j]
+        for col in range(nb):
+            acc -= jbb[br, col] * sol[border[col]]
+        sol[nq + l] = acc
     return SOLVE_OK
 
 
@@ -344,6 +379,10 @@ def _pack(model: BeamModel, integrals: ShapeIntegrals, coords: CoordinateMap) ->
     border_position[border] = np.arange(border.size)
     prescribed, profiles = prescribed_coordinates(model, coords)
     free = np.setdiff1d(np.arange(nq), prescribed).astype(np.int64)
+    if np.any(border_position[prescribed] < 0):
+        raise NotImplementedError("a support can prescribe frame coordinates only")
+    prescribed_border = border_position[prescribed].astype(np.int64)
+    free_border = np.setdiff1d(np.arange(border.size), prescribed_border).astype(np.int64)
     ir, ith = coords.index("frame.R"), coords.index("frame.theta")
     br, bth = int(border_position[ir]), int(border_position[ith])
     banded = not integrals.is_reduced
@@ -393,6 +432,8 @@ def _pack(model: BeamModel, integrals: ShapeIntegrals, coords: CoordinateMap) ->
         e0=int(e0),
         border=border,
         prescribed=prescribed,
+        prescribed_border=prescribed_border,
+        free_border=free_border,
     )
     return CompiledSystem(
         layout=layout,
@@ -412,7 +453,7 @@ def workspace(cs: CompiledSystem) -> Workspace:
     nb = cs.layout.border.size
     nq, nc = cs.layout.n_coordinates, cs.layout.n_multipliers
     nbt = nb + nc
-    nd = 0 if cs.layout.banded else nq + nc
+    nd = 0 if cs.layout.banded else nq - nc  # the free coordinates (solve_iteration)
     forces = ForceScratch(
         res=np.zeros(nq),
         jee=np.zeros((ne, w)),
@@ -420,7 +461,7 @@ def workspace(cs: CompiledSystem) -> Workspace:
         jbe=np.zeros((nb, ne)),
         jbb=np.zeros((nb, nb)),
         beam_vec=np.zeros((N_BEAM_VECTORS, m)),
-        beam_scal=np.zeros(4),
+        beam_scal=np.zeros(6),  # P, ab0, cos and sin of theta (beam_residual)
         tip_d=np.zeros((2, max(cs.components.tip_mass.point.index.size, 1))),
         tip_b=np.zeros((2, nb)),
         tip_scal=np.zeros(8),

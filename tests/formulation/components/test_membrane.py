@@ -112,9 +112,55 @@ def test_compressed_membrane_has_the_energy_forces_and_tangent_of_the_elements(r
     for mem in (full, small):
         energy = membrane_energy(mem, EA, L, et, np.empty(n))
         res = np.zeros(m)
-        membrane_residual(mem, EA, L, et, res, 0)
+        membrane_residual(mem, EA, L, et, res, 0, np.empty(m))
         jee = np.zeros((m, 2 * m - 1))
-        membrane_tangent(mem, EA, L, et, 1.0, jee, m - 1)
+        membrane_tangent(mem, EA, L, et, 1.0, jee, m - 1, np.empty(m))
         out.append((np.array(energy), res, jee))
     for a, b in zip(*out, strict=True):
         assert np.allclose(a, b, rtol=1e-11, atol=1e-12 * np.abs(a).max())
+
+
+@pytest.mark.parametrize("reduced", [False, True], ids=["nodal", "projected"])
+def test_forces_and_tangent_with_the_axial_stiffness_are_the_energy_derivatives(reduced, rng):
+    """The kernels leave the part linear in e, (EA / L) K_a e, to the beam's band
+    stiffness: with it added back they are the gradient and Hessian of U_a."""
+    from varbeam.formulation.components.membrane import membrane_residual, membrane_tangent
+
+    n, L = 6, 1.7
+    full = shape_integrals(n)
+    if reduced:
+        basis = with_stiffening_columns(full, craig_bampton_basis(full, 2, 0)).matrix
+        mem = project_membrane(n, basis)
+        axial = basis.T @ full.axial.matmat(basis)
+    else:
+        mem = nodal_membrane(n)
+        axial = full.axial.toarray()
+    m = axial.shape[0]
+    e = 0.05 * rng.normal(size=m)
+    strains = np.empty(n)
+
+    def energy(x):
+        return membrane_energy(mem, EA, L, np.concatenate(([L], x)), strains)[0]
+
+    et = np.concatenate(([L], e))
+    res = np.zeros(m)
+    membrane_residual(mem, EA, L, et, res, 0, np.empty(m + 1))
+    jee = np.zeros((m, 2 * m - 1))
+    membrane_tangent(mem, EA, L, et, 1.0, jee, m - 1, np.empty(m + 1))
+    hess = np.array([[jee[i, m - 1 + j - i] for j in range(m)] for i in range(m)])
+    res += EA / L * axial @ e
+    hess += EA / L * axial
+    h = 1e-6
+    eye = np.eye(m)
+    grad = np.array([(energy(e + h * eye[k]) - energy(e - h * eye[k])) / (2 * h) for k in range(m)])
+    assert np.allclose(res, grad, rtol=0.0, atol=1e-6 * np.abs(grad).max())
+    for k in range(m):
+        res_p, res_m = np.zeros(m), np.zeros(m)
+        membrane_residual(
+            mem, EA, L, np.concatenate(([L], e + h * eye[k])), res_p, 0, np.empty(m + 1)
+        )
+        membrane_residual(
+            mem, EA, L, np.concatenate(([L], e - h * eye[k])), res_m, 0, np.empty(m + 1)
+        )
+        column = (res_p - res_m) / (2 * h) + EA / L * axial[:, k]
+        assert np.allclose(hess[:, k], column, rtol=0.0, atol=1e-6 * np.abs(hess).max())

@@ -43,7 +43,7 @@ class ForceScratch(NamedTuple):
     jbe: np.ndarray  # (nb, ne) border rows, elastic columns
     jbb: np.ndarray  # (nb, nb) border rows, border columns
     beam_vec: np.ndarray  # (N_BEAM_VECTORS, m) beam coefficient vectors
-    beam_scal: np.ndarray  # (4,) beam scalars handed from residual to tangent
+    beam_scal: np.ndarray  # (6,) beam scalars handed from residual to tangent
     tip_d: np.ndarray  # (2, ntip) tip force derivative at the tip's elastic columns
     tip_b: np.ndarray  # (2, nb) tip force derivative at the border columns
     tip_scal: np.ndarray  # (8,) tip force and position (post-processing reads them)
@@ -58,8 +58,8 @@ class Workspace(NamedTuple):
     z: np.ndarray  # (ne, nb + 1) B^-1 [Jeb, r_e]
     ecc: np.ndarray  # (nbt, nbt) border block with the constraint rows
     schur: np.ndarray  # (nbt, nbt) Schur complement, then its LU factors
-    piv: np.ndarray  # (nq + nc,) pivots of the dense LU
-    dense: np.ndarray  # (nq + nc, nq + nc) dense iteration matrix (reduced models)
+    piv: np.ndarray  # (nq + nc,) pivots of the LU of the border or of the dense matrix
+    dense: np.ndarray  # (nq - nc, nq - nc) iteration matrix of the free coordinates (reduced)
     rhs: np.ndarray  # (nq + nc,) right-hand side, q order then multipliers
     xs: np.ndarray  # (nq + nc,) right-hand side / solution in bordered order
     sol: np.ndarray  # (nq + nc,) solution in q order then multipliers

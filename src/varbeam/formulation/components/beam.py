@@ -62,6 +62,13 @@ __all__ = [
 
 # operator slots in BeamOperators.row0 / col0 / band
 OP_MASS, OP_GYRO, OP_TRANSPORT, OP_TRANSPORT_ROT, OP_TRANSPORT2, OP_TRANSPORT2_ROT = range(6)
+# The operators fall in two groups by how they couple axial and transverse motion:
+# mass, transport, transport2 and the stiffnesses do not couple them ("direct"), the
+# gyroscopic (J-coupled) ones couple only them ("crossed"). A reduced basis whose
+# columns are purely axial or purely transverse thus has each elastic entry in one
+# group only, and the kernels loop over each group's entries apart (pack_beam).
+_DIRECT_SLOTS = (OP_MASS, OP_TRANSPORT, OP_TRANSPORT2)
+_CROSSED_SLOTS = (OP_GYRO, OP_TRANSPORT_ROT, OP_TRANSPORT2_ROT)
 SQUARE_ORDER = ("mass", "gyroscopic", "transport", "transport_rot", "transport2", "transport2_rot")
 STRAIN_LINEAR, STRAIN_QUADRATIC = 0, 1
 # slots in BeamOperators.vectors
@@ -100,6 +107,13 @@ class BeamOperators(NamedTuple):
         STRAIN_LINEAR (u_X) or STRAIN_QUADRATIC (u_X + w_X^2 / 2).
     membrane : MembraneStrain
         The element-mean quadratic strain's constant data (empty for the linear strain).
+    split : bool
+        Loop over the direct and the crossed operators' entries apart (see ``ranges``).
+    ranges : ndarray of int, shape (ne, 4)
+        Per elastic row, the band positions [lo, hi) holding the nonzero entries of
+        the direct operators (mass, transport, transport2, stiffness), then those of
+        the crossed ones (gyroscopic, transport_rot, transport2_rot). Without
+        ``split`` both are the union of the two, and one loop does all operators.
     """
 
     n_elastic: int
@@ -117,6 +131,8 @@ class BeamOperators(NamedTuple):
     constants: np.ndarray
     strain: int
     membrane: MembraneStrain
+    split: bool
+    ranges: np.ndarray
 
 
 def _as_augmented(x, kb: int) -> AugmentedOperator:
@@ -147,6 +163,10 @@ def pack_beam(
     squares = [_as_augmented(getattr(integrals, name), kb) for name in SQUARE_ORDER]
     ne = integrals.n_coordinates
     stiff = [_as_band(integrals.bending, kb).band, _as_band(integrals.axial, kb).band]
+    bands = [x.block.band for x in squares]
+    split, ranges = _loop_ranges(
+        [bands[k] for k in _DIRECT_SLOTS] + stiff, [bands[k] for k in _CROSSED_SLOTS]
+    )
     return BeamOperators(
         n_elastic=int(ne),
         half_bandwidth=int(kb),
@@ -157,15 +177,135 @@ def pack_beam(
         bth=int(bth),
         row0=np.ascontiguousarray(np.stack([x.row0 for x in squares])),
         col0=np.ascontiguousarray(np.stack([x.col0 for x in squares])),
-        band=np.ascontiguousarray(np.stack([x.block.band for x in squares]).reshape(6, ne, -1)),
-        stiffness=np.ascontiguousarray(np.stack(stiff).reshape(2, ne, -1)),
+        band=np.ascontiguousarray(
+            np.stack([x.block.band for x in squares]).reshape(6, ne, 2 * kb + 1)
+        ),
+        stiffness=np.ascontiguousarray(np.stack(stiff).reshape(2, ne, 2 * kb + 1)),
         vectors=np.ascontiguousarray(
             np.stack([np.asarray(integrals.mean, float), np.asarray(integrals.mean2, float)])
         ),
         constants=np.asarray(constants, dtype=float),
         strain=STRAIN_QUADRATIC if strain == "quadratic" else STRAIN_LINEAR,
         membrane=membrane_of(integrals) if strain == "quadratic" else empty_membrane(),
+        split=split,
+        ranges=ranges,
     )
+
+
+#: Split the loops when that visits at most this fraction of the entries of one loop.
+_SPLIT_GAIN = 0.75
+
+
+def _nonzero_range(bands: list) -> np.ndarray:
+    """Per row, [lo, hi) of the band positions where any of ``bands`` is nonzero."""
+    nonzero = np.any(np.stack(bands) != 0.0, axis=0)  # (ne, 2 kb + 1)
+    out = np.zeros((nonzero.shape[0], 2), dtype=np.int64)
+    for i, row in enumerate(nonzero):
+        kk = np.flatnonzero(row)
+        if kk.size:
+            out[i] = kk[0], kk[-1] + 1
+    return out
+
+
+def _loop_ranges(direct: list, crossed: list) -> tuple[bool, np.ndarray]:
+    """(split, ranges) of :class:`BeamOperators` from the operators' band storage.
+
+    Exact zeros only are skipped, so the sums are those of the dense loop. The split
+    pays when the two groups' entries hardly overlap (a reduced basis of purely axial
+    and purely transverse columns: half the products); in the nodal band of the full
+    model they overlap and one fused loop over their union is cheaper.
+    """
+    d, c = _nonzero_range(direct), _nonzero_range(crossed)
+    union = np.stack([np.minimum(d[:, 0], c[:, 0]), np.maximum(d[:, 1], c[:, 1])], axis=1)
+    # a row with no entry in one group must not widen the union
+    union[d[:, 1] == 0] = c[d[:, 1] == 0]
+    union[c[:, 1] == 0] = d[c[:, 1] == 0]
+    visited = np.sum(d[:, 1] - d[:, 0]) + np.sum(c[:, 1] - c[:, 0])
+    split = bool(visited <= _SPLIT_GAIN * np.sum(union[:, 1] - union[:, 0]) * 2)
+    if split:
+        return True, np.ascontiguousarray(np.concatenate([d, c], axis=1))
+    return False, np.ascontiguousarray(np.concatenate([union, union], axis=1))
+
+
+@kernel(inline=True)
+def _residual_entries(op, i, lo, hi, direct, crossed, gi, hi_, vec, kbc, kac):
+    """Row i's band entries lo <= kk < hi of G, H, K e, K edot and M edot.
+
+    ``direct`` and ``crossed`` select the operator groups (see ``_DIRECT_SLOTS``); they
+    are literals at every call, so each call compiles to the loop of its group only.
+    Returns (G_i, H_i, (K e)_i, (K edot)_i, (M edot)_i), G_i and H_i accumulated onto
+    ``gi`` and ``hi_``.
+    """
+    band, stiff, kb = op.band, op.stiffness, op.half_bandwidth
+    et, etd = vec[_ET], vec[_ETD]
+    alpha, gamma1, gamma2 = vec[_ALPHA], vec[_GAMMA1], vec[_GAMMA2]
+    delta, delta1 = vec[_DELTA], vec[_DELTA1]
+    ke = 0.0
+    ked = 0.0
+    med = 0.0
+    for kk in range(lo, hi):
+        ja = 1 + i + kk - kb
+        tg = 0.0
+        th = 0.0
+        if direct:
+            bm = band[OP_MASS, i, kk]
+            bt = band[OP_TRANSPORT, i, kk]
+            tg = bm * alpha[ja] + bt * gamma1[ja] + band[OP_TRANSPORT2, i, kk] * gamma2[ja]
+            th = bm * delta[ja] + bt * delta1[ja]
+            # K(L) e for either strain: the quadratic strain's membrane force is this
+            # linear part plus what membrane_residual adds
+            kij = kbc * stiff[0, i, kk] + kac * stiff[1, i, kk]
+            ke += kij * et[ja]
+            ked += kij * etd[ja]
+            med += bm * etd[ja]
+        if crossed:
+            bs = band[OP_GYRO, i, kk]
+            btr = band[OP_TRANSPORT_ROT, i, kk]
+            tg = tg + bs * delta[ja] + btr * delta1[ja]
+            bt2r = band[OP_TRANSPORT2_ROT, i, kk]
+            th = th - bs * alpha[ja] - btr * gamma1[ja] - bt2r * gamma2[ja]
+        gi += tg
+        hi_ += th
+    return gi, hi_, ke, ked, med
+
+
+@kernel(inline=True)
+def _tangent_entries(op, i, lo, hi, direct, crossed, acc, accz, vec, e_i, wd, wc, jee):
+    """Row i's band entries lo <= kk < hi of the tangent: into ``jee`` and the y row,
+    and onto ``acc`` and ``accz`` (the theta column and z); groups as in
+    :func:`_residual_entries`. ``wd`` and ``wc`` are the weights of the direct and the
+    crossed operators.
+    """
+    band, stiff, kb = op.band, op.stiffness, op.half_bandwidth
+    c2al, c2de, c2d1, y = vec[_C2AL], vec[_C2DE], vec[_C2D1], vec[_Y]
+    wm, wg1, wg2, wk, kbc, kac, s_de, s_d1 = wd
+    ws, wg1j, s_al, s_g1, s_g2 = wc
+    for kk in range(lo, hi):
+        ja = 1 + i + kk - kb
+        tj = 0.0
+        ty = 0.0
+        if direct:
+            bm = band[OP_MASS, i, kk]
+            bt = band[OP_TRANSPORT, i, kk]
+            tj = (
+                wm * bm
+                + wg1 * bt
+                + wg2 * band[OP_TRANSPORT2, i, kk]
+                + wk * (kbc * stiff[0, i, kk] + kac * stiff[1, i, kk])
+            )
+            acc += bm * c2al[ja]
+            accz += bm * c2de[ja] + bt * c2d1[ja]
+            ty = s_de * bm + s_d1 * bt
+        if crossed:
+            bs = band[OP_GYRO, i, kk]
+            btr = band[OP_TRANSPORT_ROT, i, kk]
+            tj = tj + ws * bs + wg1j * btr
+            acc += bs * c2de[ja] + btr * c2d1[ja]
+            accz -= bs * c2al[ja]
+            ty = ty - s_al * bs - s_g1 * btr - s_g2 * band[OP_TRANSPORT2_ROT, i, kk]
+        jee[i, kk] += tj
+        y[ja] += ty * e_i
+    return acc, accz
 
 
 @kernel(inline=True)
@@ -185,14 +325,12 @@ def beam_residual(
     """
     ne = op.n_elastic
     m = ne + 1
-    kb = op.half_bandwidth
-    nw = 2 * kb + 1
     e0, ir, ith = op.e0, op.ir, op.ith
     k = op.constants
     L, Ld, Ldd = td[TD_L], td[TD_LD], td[TD_LDD]
     rho_a, ei, ea, gx, gy = k[0], k[1], k[2], k[3], k[4]
     dmass, dstiff = k[5], k[6]
-    row0, col0, band, stiff = op.row0, op.col0, op.band, op.stiffness
+    row0, col0 = op.row0, op.col0
     mean, mean2 = op.vectors[VEC_MEAN], op.vectors[VEC_MEAN2]
     vec = ws.beam_vec
     et, etd, etdd = vec[_ET], vec[_ETD], vec[_ETDD]
@@ -207,10 +345,9 @@ def beam_residual(
     mu = rho_a * L
     beta = Ld / L
     kappa = Ldd / L - 2.0 * beta * beta
-    kbc = ei / L**3.0
+    kbc = ei / (L * L * L)  # not L**3.0: a pow call per evaluation
     kac = ea / L
     linear = op.strain == STRAIN_LINEAR
-    kac_elastic = kac if linear else 0.0
 
     et[0], etd[0], etdd[0] = L, Ld, Ldd
     for i in range(ne):
@@ -283,41 +420,25 @@ def beam_residual(
             + col0[OP_MASS, r] * delta[0]
             + col0[OP_TRANSPORT, r] * delta1[0]
         )
-        ke = 0.0
-        ked = 0.0
-        med = 0.0
-        for kk in range(max(0, kb - i), min(nw, kb + ne - i)):
-            j = i + kk - kb
-            ja = 1 + j
-            bm = band[OP_MASS, i, kk]
-            bs = band[OP_GYRO, i, kk]
-            bt = band[OP_TRANSPORT, i, kk]
-            btr = band[OP_TRANSPORT_ROT, i, kk]
-            gi += (
-                bm * alpha[ja]
-                + bt * gamma1[ja]
-                + band[OP_TRANSPORT2, i, kk] * gamma2[ja]
-                + bs * delta[ja]
-                + btr * delta1[ja]
+        rg = op.ranges[i]
+        if op.split:
+            gi, hi, ke, ked, med = _residual_entries(
+                op, i, rg[0], rg[1], True, False, gi, hi, vec, kbc, kac
             )
-            hi += (
-                -bs * alpha[ja]
-                - btr * gamma1[ja]
-                - band[OP_TRANSPORT2_ROT, i, kk] * gamma2[ja]
-                + bm * delta[ja]
-                + bt * delta1[ja]
+            gi, hi, _, _, _ = _residual_entries(
+                op, i, rg[2], rg[3], False, True, gi, hi, vec, kbc, kac
             )
-            kij = kbc * stiff[0, i, kk] + kac * stiff[1, i, kk]
-            # with the quadratic strain the axial strain force comes from the element loop
-            ke += (kbc * stiff[0, i, kk] + kac_elastic * stiff[1, i, kk]) * et[ja]
-            ked += kij * etd[ja]
-            med += bm * etd[ja]
+        else:
+            gi, hi, ke, ked, med = _residual_entries(
+                op, i, rg[0], rg[1], True, True, gi, hi, vec, kbc, kac
+            )
         G[r] = gi
         H[r] = hi
         # elastic + Rayleigh damping D = dmass (mu M_ee) + dstiff K
         res[e0 + i] += mu * gi + ke + (dmass * mu * med + dstiff * ked)
     if not linear:
-        membrane_residual(op.membrane, op.constants[2], L, et, res, e0)
+        # row _Y is free scratch in the residual (the tangent writes it before use)
+        membrane_residual(op.membrane, op.constants[2], L, et, res, e0, vec[_Y])
 
     res[ir] += mu * (c * p0 - s * p1)
     res[ir + 1] += mu * (s * p0 + c * p1)
@@ -327,6 +448,7 @@ def beam_residual(
     res[ith] += mu * eh
     sc = ws.beam_scal
     sc[0], sc[1], sc[2], sc[3] = p0, p1, ab0x, ab0y
+    sc[4], sc[5] = c, s  # the tangent's cos and sin (two libm calls fewer)
 
 
 @kernel(inline=True)
@@ -345,34 +467,30 @@ def beam_tangent(
     """Add cq dF/dq + cv dF/dv + ca dF/da of the beam to the bordered Jacobian in ``ws``.
 
     Must follow :func:`beam_residual` with the same arguments (it reuses the
-    coefficient vectors, G, H and P left in ``ws``). cq, cv, ca weigh the three
+    coefficient vectors, G, H, P and cos, sin of theta left in ``ws``). cq, cv, ca weigh the three
     Jacobians (1, s^-1 and s^-2 relative to dF/dq).
     """
     ne = op.n_elastic
     m = ne + 1
-    kb = op.half_bandwidth
-    nw = 2 * kb + 1
     ith = op.ith
     k = op.constants
     L, Ld, Ldd = td[TD_L], td[TD_LD], td[TD_LDD]
     rho_a, ei, ea = k[0], k[1], k[2]
     dmass, dstiff = k[5], k[6]
-    row0, col0, band, stiff = op.row0, op.col0, op.band, op.stiffness
+    row0, col0 = op.row0, op.col0
     mean, mean2 = op.vectors[VEC_MEAN], op.vectors[VEC_MEAN2]
     vec = ws.beam_vec
     et, etd, H = vec[_ET], vec[_ETD], vec[_H]
     sc = ws.beam_scal
     p0, p1, ab0x, ab0y = sc[0], sc[1], sc[2], sc[3]
-    th, thd, thdd = q[ith], v[ith], a[ith]
-    c = math.cos(th)
-    s = math.sin(th)
+    thd, thdd = v[ith], a[ith]
+    c, s = sc[4], sc[5]
     mu = rho_a * L
     beta = Ld / L
     kappa = Ldd / L - 2.0 * beta * beta
-    kbc = ei / L**3.0
+    kbc = ei / (L * L * L)  # not L**3.0: a pow call per evaluation
     kac = ea / L
     linear = op.strain == STRAIN_LINEAR
-    kac_elastic = kac if linear else 0.0
     thd2 = thd * thd
     twob = 2.0 * beta
     b2 = beta * beta
@@ -418,10 +536,9 @@ def beam_tangent(
     wg2 = mu * s_g2
     ws = mu * s_de
     wg1j = mu * s_d1
-    # elastic and damping stiffness weights; for the linear strain exactly wk K (x + 0 = x)
+    # elastic and damping stiffness weight of K(L); the quadratic strain's membrane
+    # stiffness is K(L) plus what membrane_tangent adds
     wk = cq + cv * dstiff
-    w_el = wk if linear else cq
-    w_damp = 0.0 if linear else cv * dstiff
     mca = mu * ca
     for i in range(ne):
         r = 1 + i
@@ -436,26 +553,20 @@ def beam_tangent(
             + col0[OP_TRANSPORT, r] * c2d1[0]
         )
         e_i = et[r]
-        for kk in range(max(0, kb - i), min(nw, kb + ne - i)):
-            ja = 1 + i + kk - kb
-            bm = band[OP_MASS, i, kk]
-            bs = band[OP_GYRO, i, kk]
-            bt = band[OP_TRANSPORT, i, kk]
-            btr = band[OP_TRANSPORT_ROT, i, kk]
-            bt2 = band[OP_TRANSPORT2, i, kk]
-            bt2r = band[OP_TRANSPORT2_ROT, i, kk]
-            jee[i, kk] += (
-                wm * bm
-                + wg1 * bt
-                + wg2 * bt2
-                + ws * bs
-                + wg1j * btr
-                + w_el * (kbc * stiff[0, i, kk] + kac_elastic * stiff[1, i, kk])
-                + w_damp * (kbc * stiff[0, i, kk] + kac * stiff[1, i, kk])
+        rg = op.ranges[i]
+        wd = (wm, wg1, wg2, wk, kbc, kac, s_de, s_d1)
+        wc = (ws, wg1j, s_al, s_g1, s_g2)
+        if op.split:
+            acc, accz = _tangent_entries(
+                op, i, rg[0], rg[1], True, False, acc, accz, vec, e_i, wd, wc, jee
             )
-            acc += bm * c2al[ja] + bs * c2de[ja] + btr * c2d1[ja]
-            accz += -bs * c2al[ja] + bm * c2de[ja] + bt * c2d1[ja]
-            y[ja] += (-s_al * bs - s_g1 * btr - s_g2 * bt2r + s_de * bm + s_d1 * bt) * e_i
+            acc, accz = _tangent_entries(
+                op, i, rg[2], rg[3], False, True, acc, accz, vec, e_i, wd, wc, jee
+            )
+        else:
+            acc, accz = _tangent_entries(
+                op, i, rg[0], rg[1], True, True, acc, accz, vec, e_i, wd, wc, jee
+            )
         z[r] = accz
         jeb[i, bth] += mu * (acc + mean[0, r] * c2ab0 + mean[1, r] * c2ab1)
         jeb[i, br] += mca * (c * mean[0, r] - s * mean[1, r])
@@ -498,7 +609,8 @@ def beam_tangent(
     jbb[bth, br + 1] += mca * (s * u0 + c * u1)
     jbb[bth, bth] += mu * (u0 * c2ab0 + u1 * c2ab1 + etz)
     if not linear:
-        membrane_tangent(op.membrane, op.constants[2], L, et, cq, jee, op.half_bandwidth)
+        # y is no longer needed: scratch for the membrane
+        membrane_tangent(op.membrane, op.constants[2], L, et, cq, jee, op.half_bandwidth, y)
 
 
 # --------------------------------------------------------------------------

@@ -22,14 +22,20 @@ it converges to the same limit as the pointwise strain, without locking:
 Everything here is a constant of the mesh (or of the reduced basis): a_e is the
 element's u' row, G_e = mean over the element of N_w'^T N_w'; the length enters
 as the scalar powers 1/L and 1/L^2. For a reduced model e = Phi eta, so the same
-element loop runs with a_e <- Phi^T a_e and G_e <- Phi_w^T G_e Phi_w restricted to
-the reduced coordinates that carry any transverse displacement.
+element loop runs with a_e <- Phi^T a_e restricted to the reduced coordinates that
+carry any axial displacement and G_e <- Phi_w^T G_e Phi_w restricted to those that
+carry any transverse displacement.
+
+The part of U_a quadratic in e, (EA / 2L) e^T K_a e with the axial stiffness
+integral K_a = (1/n) sum_e a_e a_e^T, is the linear strain's axial energy: the beam
+keeps it in its band stiffness for either strain, and the kernels here add only
+the rest of the forces and tangents (the axial-axial products of a reduced model,
+m^2 per element, would otherwise be most of the membrane's cost).
 
 One set of kernels serves the full model (2 axial and 4 transverse entries per
-element) and the reduced one (all the reduced coordinates per element), the
-equations of motion (:func:`membrane_residual`, :func:`membrane_tangent`) and
-post-processing (:func:`membrane_energy`: the energy, its length derivative and
-the element strains).
+element) and the reduced one, the equations of motion (:func:`membrane_residual`,
+:func:`membrane_tangent`) and post-processing (:func:`membrane_energy`: the energy,
+its length derivative and the element strains).
 """
 
 from __future__ import annotations
@@ -129,23 +135,26 @@ def project_membrane(
 ) -> MembraneStrain:
     """The element-mean strain in the coordinates eta of a basis, e = basis @ eta.
 
-    Every reduced coordinate enters each element's axial row; the transverse part
-    keeps only the coordinates whose columns move the beam transversely (the
-    others' G rows vanish). With ``compress`` the n elements are replaced by at most
+    The axial rows keep only the coordinates whose columns stretch the beam, the
+    transverse part only those whose columns move it transversely (the others' a_e
+    entries or G rows vanish). With ``compress`` the n elements are replaced by at most
     m + m_w (m_w + 1) / 2 combinations with the same energy (below), so a reduced
     model's membrane terms cost the same on any mesh.
     """
     nodal = nodal_membrane(n)
     basis = np.asarray(basis, dtype=float)
     m = basis.shape[1]
-    padded = np.vstack([basis, np.zeros((1, m))])  # row -1: the clamped root, zero
-    axial = np.einsum("ek,ekj->ej", nodal.axial_coef, padded[nodal.axial_index])
     rows = basis.shape[0]
     transverse_rows = np.concatenate([np.arange(1, rows, 3), np.arange(2, rows, 3)])
     scale = np.abs(basis).max(initial=0.0)
     moving = np.flatnonzero(
         np.abs(basis[transverse_rows]).max(axis=0, initial=0.0) > tolerance * scale
     )
+    # likewise the axial rows keep only the columns that stretch the beam (bending
+    # modes have no axial part: their a_e entries are zeros the kernels would multiply)
+    stretching = np.flatnonzero(np.abs(basis[0::3]).max(axis=0, initial=0.0) > tolerance * scale)
+    padded = np.vstack([basis, np.zeros((1, m))])  # row -1: the clamped root, zero
+    axial = np.einsum("ek,ekj->ej", nodal.axial_coef, padded[nodal.axial_index][:, :, stretching])
     local = padded[nodal.bend_index][:, :, moving]  # (n, 4, m_w)
     bend = np.einsum("eki,ekl,elj->eij", local, nodal.bend_matrix, local)
     # The element strains of the reduced model lie in the span S of the columns of
@@ -163,7 +172,7 @@ def project_membrane(
         bend = np.einsum("ek,eij->kij", P, bend)
     count = axial.shape[0]
     return MembraneStrain(
-        np.broadcast_to(np.arange(m, dtype=np.int64), (count, m)).copy(),
+        np.broadcast_to(stretching.astype(np.int64), (count, stretching.size)).copy(),
         np.ascontiguousarray(axial),
         np.broadcast_to(moving.astype(np.int64), (count, moving.size)).copy(),
         np.ascontiguousarray(bend),
@@ -194,8 +203,13 @@ def _bend_row(mem: MembraneStrain, k: int, i: int, et: np.ndarray) -> float:
 
 
 @kernel(internal=True)
-def membrane_strain(mem: MembraneStrain, L: float, et: np.ndarray, k: int) -> tuple:
-    """(eps_k, a_k . e, e^T G_k e) of element ``k`` (``et`` = [L; e])."""
+def membrane_strain(mem: MembraneStrain, L: float, et: np.ndarray, k: int, rows: np.ndarray):
+    """(eps_k, a_k . e, e^T G_k e) of element ``k`` (``et`` = [L; e]).
+
+    With ``rows`` of at least the transverse width it also leaves (G_k e)_i there
+    (0 where element k has no coordinate i), for the forces and tangents, which need
+    them again; pass an empty array otherwise.
+    """
     lin = 0.0
     for j in range(mem.axial_index.shape[1]):
         idx = mem.axial_index[k, j]
@@ -203,89 +217,101 @@ def membrane_strain(mem: MembraneStrain, L: float, et: np.ndarray, k: int) -> tu
             lin += mem.axial_coef[k, j] * et[1 + idx]
     quad = 0.0
     nb = mem.bend_index.shape[1]
+    keep = rows.size >= nb
     for i in range(nb):
         ii = mem.bend_index[k, i]
-        if ii < 0:
-            continue
-        quad += et[1 + ii] * _bend_row(mem, k, i, et)
+        row = 0.0
+        if ii >= 0:
+            row = _bend_row(mem, k, i, et)
+            quad += et[1 + ii] * row
+        if keep:
+            rows[i] = row
     return lin / L + 0.5 * quad / (L * L), lin, quad
 
 
 @kernel
 def membrane_residual(
-    mem: MembraneStrain, ea: float, L: float, et: np.ndarray, res: np.ndarray, e0: int
+    mem: MembraneStrain,
+    ea: float,
+    L: float,
+    et: np.ndarray,
+    res: np.ndarray,
+    e0: int,
+    rows: np.ndarray,
 ):
-    """Add dU_a/de = (EA L / n) sum_e eps_e (a_e / L + G_e e / L^2) to res[e0:] (1/n = extent)."""
+    """Add dU_a/de - (EA / L) K_a e to res[e0:]: the part of the membrane force that is
+    not linear in e.
+
+    dU_a/de = (EA L / n) sum_e eps_e (a_e / L + G_e e / L^2) (1/n = extent). Its part
+    linear in e is (EA / L) K_a e, because K_a = (1/n) sum_e a_e a_e^T is the axial
+    stiffness integral (u' is constant in an element; a projection or a compression
+    of the elements keeps the identity), and the beam adds it with its band stiffness
+    at no extra cost; only eps_e - a_e . e / L = e^T G_e e / (2 L^2) is left for the
+    axial rows. ``rows`` is scratch of at least the transverse width (G_e e).
+    """
     n = mem.axial_index.shape[0]
     nb = mem.bend_index.shape[1]
     for k in range(n):
-        eps = membrane_strain(mem, L, et, k)[0]
-        c = ea * eps * mem.extent  # (EA L extent) eps / L
+        eps, _, quad = membrane_strain(mem, L, et, k, rows)
+        ca = ea * mem.extent * 0.5 * quad / (L * L)
         for j in range(mem.axial_index.shape[1]):
             idx = mem.axial_index[k, j]
             if idx >= 0:
-                res[e0 + idx] += c * mem.axial_coef[k, j]
-        cw = c / L
+                res[e0 + idx] += ca * mem.axial_coef[k, j]
+        cw = ea * eps * mem.extent / L  # (EA L extent) eps / L^2
         for i in range(nb):
             ii = mem.bend_index[k, i]
-            if ii < 0:
-                continue
-            res[e0 + ii] += cw * _bend_row(mem, k, i, et)
+            if ii >= 0:
+                res[e0 + ii] += cw * rows[i]
 
 
 @kernel
 def membrane_tangent(
-    mem: MembraneStrain, ea: float, L: float, et: np.ndarray, cq: float, jee: np.ndarray, kb: int
+    mem: MembraneStrain,
+    ea: float,
+    L: float,
+    et: np.ndarray,
+    cq: float,
+    jee: np.ndarray,
+    kb: int,
+    rows: np.ndarray,
 ):
-    """Add cq d2U_a/de2 = cq (EA L / n) sum_e (B_e B_e^T + eps_e G_e / L^2) to the band jee.
+    """Add cq (d2U_a/de2 - (EA / L) K_a) to the band jee (the beam adds the K_a part).
 
-    B_e = a_e / L + G_e e / L^2, scattered as its axial and transverse parts (a
-    coordinate in both gets both products, which is the chain rule); ``jee`` holds
-    the elastic block in band storage (jee[i, kb + j - i] = J[i, j]).
+    d2U_a/de2 = (EA L / n) sum_e (B_e B_e^T + eps_e G_e / L^2) with
+    B_e = a_e / L + G_e e / L^2; its axial-axial products sum to the constant (EA / L) K_a
+    (see :func:`membrane_residual`), so only the products with the transverse part
+    G_e e / L^2 and the geometric term are scattered here (a coordinate in both parts
+    gets both, which is the chain rule). ``jee`` holds the elastic block in band
+    storage (jee[i, kb + j - i] = J[i, j]); ``rows`` is scratch as for the residual.
     """
     n = mem.axial_index.shape[0]
     na = mem.axial_index.shape[1]
     nb = mem.bend_index.shape[1]
     inv2 = 1.0 / (L * L)
+    scale = cq * ea * L * mem.extent
     for k in range(n):
-        eps = membrane_strain(mem, L, et, k)[0]
-        scale = cq * ea * L * mem.extent
-        # axial-axial: (a_r / L)(a_c / L)
-        sa = scale / (L * L)
-        for r in range(na):
-            ir = mem.axial_index[k, r]
-            if ir < 0:
-                continue
-            ar = sa * mem.axial_coef[k, r]
-            for c in range(na):
-                ic = mem.axial_index[k, c]
-                if ic >= 0:
-                    jee[ir, kb + ic - ir] += ar * mem.axial_coef[k, c]
-        # transverse rows and columns: (G e)_i / L^2 against a_c / L and (G e)_j / L^2
-        for i in range(nb):
-            ii = mem.bend_index[k, i]
-            if ii < 0:
-                continue
-            bi = scale * _bend_row(mem, k, i, et) * inv2
-            for c in range(na):
-                ic = mem.axial_index[k, c]
-                if ic >= 0:
-                    bc = bi * mem.axial_coef[k, c] / L
-                    jee[ii, kb + ic - ii] += bc
-                    jee[ic, kb + ii - ic] += bc
-            for j in range(nb):
-                jj = mem.bend_index[k, j]
-                if jj >= 0:
-                    jee[ii, kb + jj - ii] += bi * _bend_row(mem, k, j, et) * inv2
+        eps = membrane_strain(mem, L, et, k, rows)[0]
         geo = scale * eps * inv2
         for i in range(nb):
             ii = mem.bend_index[k, i]
             if ii < 0:
                 continue
+            bi = scale * rows[i] * inv2
+            # transverse rows against the axial columns a_c / L, and transposed
+            bl = bi / L
+            for c in range(na):
+                ic = mem.axial_index[k, c]
+                if ic >= 0:
+                    bc = bl * mem.axial_coef[k, c]
+                    jee[ii, kb + ic - ii] += bc
+                    jee[ic, kb + ii - ic] += bc
+            # transverse-transverse: (G e)_i (G e)_j / L^4 and the geometric eps G / L^2
+            bi2 = bi * inv2
             for j in range(nb):
                 jj = mem.bend_index[k, j]
                 if jj >= 0:
-                    jee[ii, kb + jj - ii] += geo * mem.bend_matrix[k, i, j]
+                    jee[ii, kb + jj - ii] += bi2 * rows[j] + geo * mem.bend_matrix[k, i, j]
 
 
 @kernel
@@ -301,7 +327,7 @@ def membrane_energy(
     energy = 0.0
     d_length = 0.0
     for k in range(n):
-        eps, lin, quad = membrane_strain(mem, L, et, k)
+        eps, lin, quad = membrane_strain(mem, L, et, k, strains[:0])
         strains[k] = eps
         energy += eps * eps
         d_length += eps * (-lin / (L * L) - quad / (L * L * L))
