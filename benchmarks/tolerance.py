@@ -1,14 +1,26 @@
-"""Case ``tolerance``: ``solver.tolerance`` against the cheapest fixed settings.
+"""Case ``tolerance``: ``solver.tolerance`` and adaptive steps against the cheapest
+fixed settings, for the seed cases and the horizontal release (paid out, retracted).
 
-For the seed cases and the horizontal release (paid out and retracted), and for each
-tolerance, :func:`varbeam.accuracy.simulate_to_tolerance` (pilot, sizing, companions,
-all included in its wall time) against a converged reference (n = 40, h = 6.25e-5 s).
-The error measure is the tolerance's own: max(tip position error, theta error x L_max).
-The cheapest fixed settings that reach the same error are found by search over
-h = 4e-3 ... 1.25e-4 s and n = 5, 10, 20 in the same run (time loop of one run each).
+Error measure (the tolerance's own): max over the run of the tip position error and
+of the theta error times L_max, against a converged reference, the full model with
+n = 80 at h = 1.5625e-5 s (theta, the root tangent's angle, converges in the mesh
+more slowly than the tip: n = 40 is 8e-5 rad off on the retracted pendulum). The
+reference's own error is bounded by its differences from h = 3.125e-5 s (same mesh)
+and from n = 40 (same step); the bound is printed, and a tolerance is only judged
+where it is at least 3 times that bound.
 
-Target (issue 13): tolerance run within 2x of the cheapest fixed settings' time, the
-achieved error within the tolerance on every case.
+For each tolerance:
+
+* :func:`varbeam.accuracy.simulate_to_tolerance`: wall time of the whole call (pilot,
+  companions, sized runs), the estimate it reports and the error achieved;
+* adaptive generalized-alpha (``rtol = atol = tol``, n = 5 and n = 10, the better);
+* the cheapest fixed settings reaching the same error, searched over
+  h = 4e-3 s / 2^k (k = 0..7) and n = 5, 10, 20, 40 in the same run. Every run is
+  timed as one whole :func:`varbeam.simulate` call, like the tolerance run.
+
+Targets (issue 13): the tolerance run within 2x of the cheapest fixed settings' time
+and the achieved error within the tolerance on every case; adaptive no more than
+the cheapest fixed.
 """
 
 from __future__ import annotations
@@ -33,8 +45,14 @@ CASES = {
 }
 TOLERANCES = (1e-3, 1e-4)
 QUICK_TOLERANCES = (1e-3,)
-STEPS = (4e-3, 2e-3, 1e-3, 5e-4, 2.5e-4, 1.25e-4)
-ELEMENTS = (5, 10, 20)
+STEPS = tuple(4e-3 / 2**k for k in range(8))
+QUICK_STEPS = tuple(4e-3 / 2**k for k in range(4))
+ELEMENTS = (5, 10, 20, 40)
+QUICK_ELEMENTS = (5, 10)
+REFERENCE = (80, 1.5625e-5)
+QUICK_REFERENCE = (20, 6.25e-5)
+#: The series the error measure needs (lean runs for the references and the search).
+SERIES = ("tip_x", "tip_y", "theta")
 
 
 def _error(result, reference, longest: float) -> float:
@@ -44,30 +62,56 @@ def _error(result, reference, longest: float) -> float:
     )
 
 
+def _timed(scenario, **kwargs):
+    start = time.perf_counter()
+    result = simulate(scenario, **kwargs)
+    return result, time.perf_counter() - start
+
+
 def run(ctx: Context) -> None:
-    """Tolerance runs against the cheapest fixed settings, per case and tolerance."""
-    rows = []
+    """Tolerance and adaptive runs against the cheapest fixed settings."""
+    rows, ref_rows = [], []
     warnings.simplefilter("ignore")
+    n_ref, h_ref = QUICK_REFERENCE if ctx.quick else REFERENCE
     for label, (base, changes) in CASES.items():
         sc = modified(load_scenario(base), {**changes, "output.snapshots": []})
         longest = max(sc.beam.length, sc.beam.length + sc.length_profile.rate * sc.solver.t_end)
-        log(f"tolerance: {label}, reference")
-        reference = simulate(modified(sc, {"mesh.elements": 40, "solver.step": 6.25e-5}))
+        log(f"tolerance: {label}, reference n = {n_ref}, h = {h_ref:g} s and its checks")
+        reference = simulate(
+            modified(sc, {"mesh.elements": n_ref, "solver.step": h_ref}), series=SERIES
+        )
+        check_h = simulate(
+            modified(sc, {"mesh.elements": n_ref, "solver.step": 2 * h_ref}), series=SERIES
+        )
+        check_n = simulate(
+            modified(sc, {"mesh.elements": n_ref // 2, "solver.step": h_ref}), series=SERIES
+        )
+        bound = max(_error(check_h, reference, longest), _error(check_n, reference, longest))
+        ref_rows.append((label, f"n {n_ref}, h {h_ref:g}", fmt_m(bound)))
+        ctx.add(CASE, label, "reference", n_ref, reference.wall_time, None, bound, part="reference")
+        log(f"tolerance: {label}, search over fixed settings")
         fixed = []
-        for h, n in itertools.product(STEPS, ELEMENTS):
-            res = simulate(modified(sc, {"mesh.elements": n, "solver.step": h}))
-            fixed.append((res.wall_time, _error(res, reference, longest), h, n))
+        steps, elements = (QUICK_STEPS, QUICK_ELEMENTS) if ctx.quick else (STEPS, ELEMENTS)
+        for h, n in itertools.product(steps, elements):
+            res, wall = _timed(modified(sc, {"mesh.elements": n, "solver.step": h}))
+            fixed.append((wall, _error(res, reference, longest), h, n))
+
+        def cheapest(error: float, fixed: list = fixed):
+            reaching = [f for f in fixed if f[1] <= error]
+            return min(reaching) if reaching else None
+
         for tol in QUICK_TOLERANCES if ctx.quick else TOLERANCES:
+            judged = tol >= 3.0 * bound
             log(f"tolerance: {label}, {tol:g} m")
             start = time.perf_counter()
             result, report = simulate_to_tolerance(modified(sc, {"solver.tolerance": tol}))
             wall = time.perf_counter() - start
             achieved = _error(result, reference, longest)
             estimate = report.rounds[-1]["estimate"]
-            reaching = [f for f in fixed if f[1] <= achieved]
-            cheapest = min(reaching) if reaching else None
-            ratio = wall / cheapest[0] if cheapest else None
+            best = cheapest(achieved)
+            ratio = wall / best[0] if best else None
             last = report.rounds[-1]
+            chosen = f"h {last['step']:.3g}, n {last['elements']} ({report.runs} runs)"
             ctx.add(
                 CASE,
                 label,
@@ -76,36 +120,101 @@ def run(ctx: Context) -> None:
                 wall,
                 None,
                 achieved,
+                part="tolerance",
                 tolerance_m=tol,
                 estimate_m=estimate,
-                rounds=len(report.rounds),
+                runs=report.runs,
                 step_s=last["step"],
                 met=report.met,
-                cheapest_fixed=None if cheapest is None else cheapest[2:],
-                cheapest_fixed_wall_s=None if cheapest is None else cheapest[0],
+                cheapest_fixed=None if best is None else best[2:],
+                cheapest_fixed_wall_s=None if best is None else best[0],
             )
             rows.append(
                 (
                     label,
                     f"{tol:g}",
-                    f"h {last['step']:.3g}, n {last['elements']} ({len(report.rounds)} rounds)",
+                    "tolerance",
+                    chosen,
                     fmt_m(estimate),
                     fmt_m(achieved),
                     fmt_s(wall),
-                    "-" if cheapest is None else f"h {cheapest[2]:g}, n {cheapest[3]}",
-                    "-" if cheapest is None else fmt_s(cheapest[0]),
+                    "-" if best is None else f"h {best[2]:.3g}, n {best[3]}",
+                    "-" if best is None else fmt_s(best[0]),
                     "-" if ratio is None else f"{ratio:.1f}",
                 )
             )
-            ctx.target(f"tolerance: {label}, {tol:g} m achieved", achieved, tol, "m")
-            if ratio is not None:
-                ctx.target(f"tolerance: {label}, {tol:g} m cost / cheapest fixed", ratio, 2.0, "x")
+            if judged:
+                ctx.target(f"tolerance: {label}, {tol:g} m achieved", achieved, tol, "m")
+                ctx.target(
+                    f"tolerance: {label}, {tol:g} m cost / cheapest fixed",
+                    ratio if ratio is not None else float("inf"),
+                    2.0,
+                    "x",
+                )
+            # adaptive steps at the same tolerance (the better of two meshes)
+            adaptive = []
+            for n in (5, 10):
+                res, a_wall = _timed(
+                    modified(
+                        sc,
+                        {
+                            "mesh.elements": n,
+                            "solver.adaptive": True,
+                            "solver.rtol": tol,
+                            "solver.atol": tol,
+                        },
+                    )
+                )
+                stats = res.dataset.attrs
+                rejected = stats["rejected_steps"] / max(
+                    stats["steps"] + stats["rejected_steps"], 1
+                )
+                adaptive.append((_error(res, reference, longest), a_wall, n, rejected, res))
+            a_err, a_wall, a_n, rejected, _ = min(adaptive, key=lambda x: (x[0] > tol, x[1]))
+            best = cheapest(a_err)
+            a_ratio = a_wall / best[0] if best else None
+            ctx.add(
+                CASE,
+                label,
+                "full",
+                a_n,
+                a_wall,
+                None,
+                a_err,
+                part="adaptive",
+                tolerance_m=tol,
+                rejected_share=rejected,
+                cheapest_fixed_wall_s=None if best is None else best[0],
+            )
+            rows.append(
+                (
+                    label,
+                    f"{tol:g}",
+                    "adaptive",
+                    f"n {a_n}, {rejected:.0%} rejected",
+                    "-",
+                    fmt_m(a_err),
+                    fmt_s(a_wall),
+                    "-" if best is None else f"h {best[2]:.3g}, n {best[3]}",
+                    "-" if best is None else fmt_s(best[0]),
+                    "-" if a_ratio is None else f"{a_ratio:.1f}",
+                )
+            )
+            if judged and a_ratio is not None:
+                ctx.target(f"adaptive: {label}, {tol:g} m cost / cheapest fixed", a_ratio, 1.0, "x")
     print_table(
-        "tolerance: solver.tolerance (all rounds and companions) against the cheapest fixed "
-        "settings reaching the same error (error = max(tip position, theta x L_max))",
+        "tolerance: the converged references and the bound on their own error",
+        ("case", "reference", "error bound"),
+        ref_rows,
+    )
+    print_table(
+        "tolerance: solver.tolerance (all runs) and adaptive steps against the cheapest fixed "
+        "settings reaching the same error (error = max(tip position, theta x L_max); whole "
+        "simulate() calls timed)",
         (
             "case",
             "tol [m]",
+            "mode",
             "chosen",
             "estimate",
             "achieved",

@@ -73,16 +73,26 @@ def test_estimates_are_within_a_factor_3_of_the_true_errors(name):
 
 
 @pytest.mark.slow
-@pytest.mark.parametrize("name", ["spaghetti", "reverse-spaghetti", "horizontal-paid-out"])
+@pytest.mark.parametrize(
+    "name", ["spaghetti", "reverse-spaghetti", "horizontal-paid-out", "spaghetti-cms"]
+)
 def test_a_tolerance_is_met(name):
     """1 mm on the tip position (theta to 1 mm / L_max): the achieved error against a
-    converged run (n = 40, h = 1.25e-4 s; its own error is below 2e-5 m) is below it."""
+    converged full run (n = 40, h = 1.25e-4 s; its own error is below 2e-5 m) is below
+    it. The reduced model's tolerance also chooses its modes."""
     tol = 1e-3
     sc = modified(case(name), {"solver.tolerance": tol})
     result, report = simulate_to_tolerance(sc)
     assert report.met and result.complete
     assert result.dataset.attrs["tolerance_met"] == 1
-    reference = simulate(modified(case(name), {"mesh.elements": 40, "solver.step": 1.25e-4}))
+    if sc.reduction.method != "none":
+        assert report.rounds[-1]["modes"] > sc.reduction.bending_modes  # 1 mode is too few
+    reference = simulate(
+        modified(
+            case(name),
+            {"mesh.elements": 40, "solver.step": 1.25e-4, "reduction.method": "none"},
+        )
+    )
     achieved = _difference(result, reference, "tip_position")
     assert achieved < tol
     # the estimate is not an under-estimate by more than a factor 3
@@ -92,6 +102,10 @@ def test_a_tolerance_is_met(name):
 def test_tolerance_refusals():
     with pytest.raises(ScenarioError, match="below what the solver"):
         simulate(modified(case("spaghetti"), {"solver.tolerance": 1e-12}))
+    # above the round-off floor, but the pilot's error constants predict millions of
+    # steps on thousands of elements: refused after the pilot, before the sized run
+    with pytest.raises(ScenarioError, match=r"would need about .* steps with \d+ elements"):
+        simulate(modified(case("spaghetti"), {"solver.tolerance": 3e-9}))
     text = (
         "[beam]\nlength = 1.0\ndensity = 2000.0\nyoungs_modulus = 2.0e8\nradius = 0.03\n"
         "[solver]\ntolerance = 1e-4\n"
@@ -106,3 +120,15 @@ def test_tolerance_refusals():
         parse_scenario(text + "[mesh]\nelements = 8\n", "t")
     with pytest.raises(ScenarioError, match="fixed generalized-alpha steps"):
         simulate(modified(case("spaghetti"), {"solver.adaptive": True}), error_estimate=True)
+
+
+def test_an_interrupted_run_stops_a_sequence_of_runs():
+    """Ctrl-C in one of the runs of a tolerance or an estimate stops them all: a
+    single run returns what it computed (marked interrupted), the sequence re-raises."""
+    from varbeam.accuracy import _not_interrupted
+
+    result = simulate(modified(case("spaghetti"), {"solver.t_end": 0.05}))
+    assert _not_interrupted(result) is result
+    result.dataset.attrs["stop_reason"] = "interrupted at t = 0.02 s"
+    with pytest.raises(KeyboardInterrupt):
+        _not_interrupted(result)

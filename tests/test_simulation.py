@@ -136,3 +136,19 @@ def test_fast_retraction_to_a_short_length_is_not_mistaken_for_divergence():
     assert "min_length = 0.05 m" in res.message and "diverging" not in res.message
     assert float(res["time"].values[-1]) == pytest.approx(1.9)
     assert np.max(np.abs(res["tip_w"].values)) < 0.01
+
+
+def test_selected_series_equal_those_of_a_full_result():
+    """``series=`` computes only the named series, each exactly as in a full result."""
+    from varbeam import modified
+
+    sc = modified(load_scenario("crane-payload"), {"solver.t_end": 0.2, "output.snapshots": []})
+    full = simulate(sc).dataset
+    names = ["tip_x", "tip_w", "root_moment", "tip_body_angle"]
+    lean = simulate(sc, series=names).dataset
+    for name in [*names, "length", "length_rate"]:
+        np.testing.assert_array_equal(lean[name].values, full[name].values)
+    assert "energy_kinetic" not in lean and "power_feed" not in lean
+    assert "system_frequency" not in lean
+    with pytest.raises(ValueError, match=r"not in this model.s results"):
+        simulate(sc, series=["no_such_series"])

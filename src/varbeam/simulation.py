@@ -13,7 +13,7 @@ import dataclasses
 import signal
 import threading
 import warnings
-from collections.abc import Callable
+from collections.abc import Callable, Collection
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -509,6 +509,7 @@ def _run(
     checkpoint_every: float | None,
     flush_every: float,
     previous: RawSolution | None = None,
+    series: Collection[str] | None = None,
 ) -> SimulationResult:
     """Integrate, record and post-process (shared by :func:`simulate` and :func:`resume`)."""
     scenario, disc, stepper, t_end = run.scenario, run.disc, run.stepper, run.t_end
@@ -520,13 +521,15 @@ def _run(
 
     # the system's own frequencies over the lengths of the whole run, once: the same
     # table for partial files, the final file and a resumed run
-    table = frequency_table(system, *run_length_range(system.model, t_end))
+    table = (
+        frequency_table(system, *run_length_range(system.model, t_end)) if series is None else None
+    )
 
     averaging = scenario.output.loads == "averaged"
     average = (output_times(scenario, t_end), scenario.output.interval) if averaging else None
     sample_times = averaging_times(scenario, t_end) if averaging else output_times(scenario, t_end)
 
-    def make_result(raw: RawSolution, series=None) -> SimulationResult:
+    def make_result(raw: RawSolution, computed=None) -> SimulationResult:
         return build_result(
             system,
             raw,
@@ -534,9 +537,10 @@ def _run(
             stations=scenario.output.stations,
             attrs=attrs,
             mode_frequencies=disc.mode_frequencies(),
-            series=series,
+            series=computed,
             frequency_table=table,
             average=average,
+            only=series,
         )
 
     observers: list = [DivergenceGuard(system, t_end)]
@@ -556,6 +560,8 @@ def _run(
         observers.append(recorder)
     elif checkpoint_every is not None:
         raise ScenarioError("--checkpoint-every needs an output file (--output RUN.nc)")
+    if series is not None and output is not None:
+        raise ValueError("a run with selected series keeps no file (series=None for files)")
     if averaging and (checkpoint_every is not None or previous is not None):
         raise ScenarioError(
             'output.loads = "averaged" cannot be checkpointed yet (a resumed run would '
@@ -575,8 +581,8 @@ def _run(
     if stop_reason is not None and raw.complete:
         raw.complete = False
         raw.message = stop_reason
-    series = recorder.series(raw) if recorder is not None else None
-    result = make_result(raw, series)
+    computed = recorder.series(raw) if recorder is not None else None
+    result = make_result(raw, computed)
     if recorder is not None:
         with _terminate_as_interrupt():
             recorder.finish(result, raw, stepper)
@@ -607,6 +613,7 @@ def simulate(
     checkpoint_every: float | None = None,
     flush_every: float = 5.0,
     error_estimate: bool = False,
+    series: Collection[str] | None = None,
 ) -> SimulationResult:
     """Run a scenario and return its results.
 
@@ -629,6 +636,13 @@ def simulate(
         Also run the companion runs of :mod:`varbeam.accuracy` and store the estimated
         discretisation error of the main outputs (variables ``error_<output>``, the
         summary in ``attrs["error_estimate"]``). Needs fixed steps.
+    series : collection of str, optional
+        Compute only these time series (result variable names such as ``"tip_x"``,
+        ``"theta"``; the length and its rate are always kept) and no
+        ``system_frequency``: for many cheap runs of which only some outputs matter
+        (error-estimate companions, parameter studies), where the energies and the
+        power balance would be most of the cost. The kept series are computed exactly
+        as in a full result. Not with ``output``.
 
     Returns
     -------
@@ -659,7 +673,7 @@ def simulate(
     run = _prepare(scenario)
     for note in run.notes:
         warnings.warn(note, stacklevel=2)
-    result = _run(run, progress, output, checkpoint_every, flush_every)
+    result = _run(run, progress, output, checkpoint_every, flush_every, series=series)
     if error_estimate:
         from .accuracy import simulate_with_error_estimate
 

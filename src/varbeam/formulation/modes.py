@@ -127,7 +127,7 @@ def system_frequencies(system: AssembledSystem, length: float) -> SystemFrequenc
     M = f.da[np.ix_(free, free)]
     lam = _generalized_eigenvalues(0.5 * (K + K.T), 0.5 * (M + M.T))
     omega = np.sqrt(np.clip(lam, 0.0, None))
-    unstable = int(np.sum(lam < -1e-9 * np.max(np.abs(lam))))
+    unstable = int(np.sum(lam < -1e-9 * np.max(np.abs(lam), initial=0.0)))
     e = coords["beam.e"]
     elastic = set(range(e.start, e.stop))
     n_rigid = sum(1 for i in free if int(i) not in elastic)

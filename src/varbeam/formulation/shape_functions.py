@@ -30,6 +30,8 @@ ubar = N~(xi) [L; e] = [L xi + u, w].
 
 from __future__ import annotations
 
+import functools
+
 import numpy as np
 
 __all__ = [
@@ -113,6 +115,46 @@ def gauss_points(order: int) -> tuple[np.ndarray, np.ndarray]:
     return 0.5 * (x + 1.0), 0.5 * w
 
 
+FIELDS = ("u", "w", "du", "dw", "ddw")
+
+
+@functools.lru_cache(maxsize=64)
+def _field_operators(n: int, xi_bytes: bytes) -> tuple:
+    """Sparse matrices B_f (p x 3n) with field_f(xi) = B_f e, one per name in FIELDS.
+
+    Cached per mesh and stations: post-processing evaluates the same stations for
+    every batch of samples, and building the element shapes is most of its cost.
+    """
+    import scipy.sparse as sp
+
+    xi = np.frombuffer(xi_bytes, dtype=float)
+    # element index and local coordinate of every station (the tip belongs to element n)
+    elem = np.clip(np.floor(xi * n).astype(int) + 1, 1, n)
+    eta = xi * n - (elem - 1)
+    rows, cols, vals = ([[] for _ in FIELDS] for _ in range(3))
+    for i in np.unique(elem):
+        sel = np.flatnonzero(elem == i)
+        N, dN, ddN = element_shape(n, int(i), eta[sel])
+        dofs = element_augmented_dofs(int(i))
+        # local column c (1..6) -> elastic index dofs[c] - 1; the rigid column and the
+        # clamped root (dofs < 0) carry no elastic field
+        for c in range(1, LOCAL_SIZE):
+            if dofs[c] < 0:
+                continue
+            for f, block in enumerate((N[:, 0], N[:, 1], dN[:, 0], dN[:, 1], ddN[:, 1])):
+                rows[f].append(sel)
+                cols[f].append(np.full(sel.size, dofs[c] - 1))
+                vals[f].append(block[:, c])
+    shape = (xi.size, DOFS_PER_NODE * n)
+    return tuple(
+        sp.csr_matrix(
+            (np.concatenate(vals[f]), (np.concatenate(rows[f]), np.concatenate(cols[f]))),
+            shape=shape,
+        )
+        for f in range(len(FIELDS))
+    )
+
+
 def evaluate_fields(e: np.ndarray, n: int, xi: np.ndarray) -> dict[str, np.ndarray]:
     """Elastic fields of nodal coordinates ``e`` at mapped positions ``xi``.
 
@@ -132,28 +174,12 @@ def evaluate_fields(e: np.ndarray, n: int, xi: np.ndarray) -> dict[str, np.ndarr
         each of shape (p,) or (k, p).
     """
     e = np.asarray(e, dtype=float)
-    xi = np.atleast_1d(np.asarray(xi, dtype=float))
+    xi = np.ascontiguousarray(np.atleast_1d(np.asarray(xi, dtype=float)))
     squeeze = e.ndim == 1
     e2 = np.atleast_2d(e)
-    padded = np.concatenate([np.zeros((e2.shape[0], 1 + DOFS_PER_NODE)), e2], axis=1)
-    # element index and local coordinate of every station (the tip belongs to element n)
-    elem = np.clip(np.floor(xi * n).astype(int) + 1, 1, n)
-    eta = xi * n - (elem - 1)
-    out = {k: np.zeros((e2.shape[0], xi.size)) for k in ("u", "w", "du", "dw", "ddw")}
-    for i in np.unique(elem):
-        sel = elem == i
-        N, dN, ddN = element_shape(n, int(i), eta[sel])
-        dofs = element_augmented_dofs(int(i))
-        # shift by the root padding: clamped -1 -> padded zeros at index 1..3
-        cols = np.where(dofs < 0, 1, dofs + DOFS_PER_NODE)
-        cols[0] = 0  # rigid column multiplies a zero here: fields are elastic only
-        local = padded[:, cols]  # (k, 7)
-        local[:, 0] = 0.0
-        out["u"][:, sel] = np.einsum("pc,kc->kp", N[:, 0, :], local)
-        out["w"][:, sel] = np.einsum("pc,kc->kp", N[:, 1, :], local)
-        out["du"][:, sel] = np.einsum("pc,kc->kp", dN[:, 0, :], local)
-        out["dw"][:, sel] = np.einsum("pc,kc->kp", dN[:, 1, :], local)
-        out["ddw"][:, sel] = np.einsum("pc,kc->kp", ddN[:, 1, :], local)
+    ops = _field_operators(int(n), xi.tobytes())
+    # (B e^T)^T: one sparse product per field for all the states
+    out = {name: np.asarray((B @ e2.T).T) for name, B in zip(FIELDS, ops, strict=True)}
     if squeeze:
         out = {k: v[0] for k, v in out.items()}
     return out

@@ -10,6 +10,7 @@ from __future__ import annotations
 import json
 import os
 import tempfile
+from collections.abc import Collection
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -181,57 +182,88 @@ def compute_series(
     v: np.ndarray,
     a: np.ndarray,
     lam: np.ndarray,
+    only: Collection[str] | None = None,
 ) -> dict[str, np.ndarray]:
     """The time series of :func:`series_units` at the samples (one row per time).
 
     Each sample is post-processed on its own, so series of consecutive chunks can
-    be computed separately and concatenated (as the run recorder does).
+    be computed separately and concatenated (as the run recorder does). With ``only``
+    just those series (and ``length``, ``length_rate``) are computed: the energies and
+    the power balance are most of the post-processing cost of a run.
     """
-    names = series_units(system)
+    names = selected_series(system, only)
     if t.size == 0:
         return {name: np.zeros(0) for name in names}
+
+    def wanted(*group: str) -> bool:
+        return any(name in names for name in group)
+
     lengths = np.array([system.length_state(float(s)) for s in t])
-    tip = recovery.tip_kinematics(system, t, q, v)
-    en = recovery.energies(system, t, q, v)
-    roots = recovery.root_loads(system, t, q)
-    power = [system.power_balance(*row) for row in zip(t, q, v, a, lam, strict=True)]
-    # rows of C(t, q): R_x, R_y (m), then theta - theta_hub(t) (rad) for a hub
-    residual = np.array([system.constraint(float(s), qq) for s, qq in zip(t, q, strict=True)])
     ith = system.coordinates.index("frame.theta")
     values = {
         "theta": q[:, ith],
         "theta_rate": v[:, ith],
-        "tip_x": tip["x"],
-        "tip_y": tip["y"],
-        "tip_u": tip["u"],
-        "tip_w": tip["w"],
         "length": lengths[:, 0],
         "length_rate": lengths[:, 1],
-        "energy_kinetic": en["kinetic"],
-        "energy_strain": en["strain"],
-        "energy_gravity": en["gravity"],
-        "power_feed": np.array([p["feed"] for p in power]),
-        "power_support": np.array([p["support"] for p in power]),
-        "constraint_violation": np.hypot(residual[:, 0], residual[:, 1]),
         "pin_force_x": -lam[:, 0],
         "pin_force_y": -lam[:, 1],
-        "root_moment": roots["moment"],
-        "root_axial_force": roots["axial_force"],
     }
+    if wanted("tip_x", "tip_y", "tip_u", "tip_w"):
+        tip = recovery.tip_kinematics(system, t, q, v)
+        values.update(tip_x=tip["x"], tip_y=tip["y"], tip_u=tip["u"], tip_w=tip["w"])
+    if wanted("energy_kinetic", "energy_strain", "energy_gravity"):
+        en = recovery.energies(system, t, q, v)
+        values.update(
+            energy_kinetic=en["kinetic"], energy_strain=en["strain"], energy_gravity=en["gravity"]
+        )
+    if wanted("root_moment", "root_axial_force"):
+        roots = recovery.root_loads(system, t, q)
+        values.update(root_moment=roots["moment"], root_axial_force=roots["axial_force"])
+    if wanted("power_feed", "power_support", "power_load"):
+        power = [system.power_balance(*row) for row in zip(t, q, v, a, lam, strict=True)]
+        values["power_feed"] = np.array([p["feed"] for p in power])
+        values["power_support"] = np.array([p["support"] for p in power])
+        if "power_load" in names:
+            values["power_load"] = np.array([p["load"] for p in power])
+    if wanted("constraint_violation", "hub_angle_error"):
+        # rows of C(t, q): R_x, R_y (m), then theta - theta_hub(t) (rad) for a hub
+        residual = np.array([system.constraint(float(s), qq) for s, qq in zip(t, q, strict=True)])
+        values["constraint_violation"] = np.hypot(residual[:, 0], residual[:, 1])
+        if "hub_angle_error" in names:
+            values["hub_angle_error"] = residual[:, 2]
     if "hub_torque" in names:
         values["hub_torque"] = -lam[:, 2]
-        values["hub_angle_error"] = residual[:, 2]
     if "trolley_x" in names:
         values["trolley_x"] = q[:, system.coordinates.index("frame.R")]
         values["trolley_y"] = q[:, system.coordinates.index("frame.R") + 1]
-    if "power_load" in names:
-        values["power_load"] = np.array([p["load"] for p in power])
     if "tip_body_angle" in names:
         body = recovery.tip_body_position(system, t, q, v)
         values["tip_body_angle"] = body["angle"]
         values["tip_body_x"] = body["x"]
         values["tip_body_y"] = body["y"]
-    return values
+    return {name: values[name] for name in names}
+
+
+def selected_series(
+    system: AssembledSystem, only: Collection[str] | None = None
+) -> dict[str, tuple[str, str]]:
+    """:func:`series_units` restricted to ``only`` (plus the length and its rate).
+
+    Raises
+    ------
+    ValueError
+        If ``only`` names a series this system's results do not hold.
+    """
+    units = series_units(system)
+    if only is None:
+        return units
+    unknown = sorted(set(only) - set(units))
+    if unknown:
+        raise ValueError(
+            f"series {', '.join(unknown)} not in this model's results; allowed: {', '.join(units)}"
+        )
+    keep = {"length", "length_rate", *only}
+    return {name: spec for name, spec in units.items() if name in keep}
 
 
 #: Series that carry the elastic vibration's frequencies (averaged on request).
@@ -300,6 +332,7 @@ def build_result(
     series: dict[str, np.ndarray] | None = None,
     frequency_table: tuple[np.ndarray, np.ndarray] | None = None,
     average: tuple[np.ndarray, float] | None = None,
+    only: Collection[str] | None = None,
 ) -> SimulationResult:
     """Post-process a raw solution into a :class:`SimulationResult`.
 
@@ -330,11 +363,14 @@ def build_result(
         (output times (s), interval (s)): ``raw`` samples the run finely; the result
         keeps the states at the output times and the load series (:data:`VIBRATING_SERIES`)
         as their averages over the interval around each output time.
+    only : collection of str, optional
+        Keep only these time series (:func:`selected_series`) and no
+        ``system_frequency`` (unless a ``frequency_table`` is given).
     """
     values = (
         series
         if series is not None
-        else compute_series(system, raw.time, raw.q, raw.v, raw.a, raw.lam)
+        else compute_series(system, raw.time, raw.q, raw.v, raw.a, raw.lam, only)
     )
     if average is not None:
         raw, values = averaged(raw, values, *average)
@@ -347,7 +383,7 @@ def build_result(
             desc
             + (" (mean over the output interval)" if average and name in VIBRATING_SERIES else ""),
         )
-        for name, (unit, desc) in series_units(system).items()
+        for name, (unit, desc) in selected_series(system, only).items()
     }
 
     coords: dict[str, object] = {"time": ("time", t, {"units": "s", "long_name": "time"})}
@@ -365,7 +401,7 @@ def build_result(
             },
         )
         coords["mode"] = ("mode", np.arange(1, omega0.size + 1))
-    if frequency_table is None and t.size:
+    if frequency_table is None and t.size and only is None:
         lengths = values["length"]
         frequency_table = modes.frequency_table(system, float(lengths.min()), float(lengths.max()))
     if frequency_table is not None:
