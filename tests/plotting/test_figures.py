@@ -1,0 +1,156 @@
+"""``varbeam plot``: every figure from files of every scenario kind, comparisons, refusals."""
+
+from __future__ import annotations
+
+import pytest
+import xarray as xr
+from typer.testing import CliRunner
+
+import varbeam.plotting.figures as figures
+from varbeam.cli import app
+from varbeam.plotting.figures import FIGURES, figure_names, write_plots
+from varbeam.results.stored import open_result
+
+runner = CliRunner()
+
+
+def invoke(*args):
+    return runner.invoke(app, [str(a) for a in args])
+
+
+@pytest.fixture
+def drawn(monkeypatch):
+    """The figures saved, checked for a unit on every axis label on the way."""
+    saved = []
+    real = figures._save
+
+    def spy(fig, path, **margins):
+        for ax in fig.axes:
+            xlabel = ax.get_xlabel() or next(  # panels above share the bottom one's time axis
+                (a.get_xlabel() for a in ax.get_shared_x_axes().get_siblings(ax) if a.get_xlabel()),
+                "",
+            )
+            for label in (xlabel, ax.get_ylabel()):
+                assert label.endswith(")") and "(" in label, (path, label)
+        saved.append(fig)
+        return real(fig, path, **margins)
+
+    monkeypatch.setattr(figures, "_save", spy)
+    return saved
+
+
+def test_public_functions_stay_importable_from_the_package():
+    from varbeam.plotting import plot_shapes, plot_tip_and_rotation, write_figures
+
+    assert callable(plot_shapes) and callable(plot_tip_and_rotation) and callable(write_figures)
+
+
+def test_default_order_shows_the_large_motion_first_then_the_elastic_deflection():
+    names = figure_names(None)
+    assert names == list(FIGURES)
+    assert names[:3] == ["path", "tip", "theta"]
+    assert names.index("shapes") < names.index("deflection") < names.index("energy")
+
+
+@pytest.mark.parametrize(
+    "kind", ["pin", "hub", "tip_mass", "tip_body", "trolley", "reduced", "stopped", "partial"]
+)
+def test_every_figure_from_every_scenario_kind(result_files, kind, tmp_path, drawn):
+    res = open_result(result_files[kind])
+    paths, notes = write_plots([res], tmp_path)
+    assert notes == []
+    stem = "crashed" if kind == "partial" else kind  # RUN.nc.partial -> RUN_<figure>.png
+    assert [p.name for p in paths] == [f"{stem}_{name}.png" for name in FIGURES]
+    assert all(p.stat().st_size > 10_000 for p in paths)
+    if kind in ("hub",):
+        assert any(ax.get_ylabel() == "hub torque (N m)" for fig in drawn for ax in fig.axes)
+    if kind in ("stopped", "partial"):
+        titles = [
+            fig.texts[0].get_text() if fig.texts else fig.axes[0].get_title() for fig in drawn
+        ]
+        assert all("stopped at t = " in t for t in titles), titles
+
+
+def test_several_files_share_each_figure_with_scenario_names_in_the_legends(
+    result_files, tmp_path, drawn
+):
+    files = [result_files[k] for k in ("pin", "reduced", "tip_body", "stopped")]
+    res = invoke("plot", *files, "-o", tmp_path / "cmp")
+    assert res.exit_code == 0, res.output
+    written = sorted(p.name for p in (tmp_path / "cmp").iterdir())
+    assert written == sorted(f"compare_{name}.png" for name in FIGURES)
+    tip = drawn[list(FIGURES).index("tip")]
+    texts = [t.get_text() for t in tip.axes[0].get_legend().get_texts()]
+    assert texts == ["spaghetti", "spaghetti-cms", "crane-payload", "stops, stopped at t = 0.2 s"]
+
+
+def test_same_scenario_twice_is_told_apart_by_the_file(result_files, tmp_path, drawn):
+    res = invoke(
+        "plot", result_files["pin"], result_files["partial"], "--what", "tip", "-o", tmp_path
+    )
+    assert res.exit_code == 0, res.output
+    texts = [t.get_text() for t in drawn[0].axes[0].get_legend().get_texts()]
+    assert texts[0] == "spaghetti (full) [pin.nc]"
+    assert texts[1].startswith("spaghetti (full) [crashed.nc.partial], stopped at t = 0.")
+
+
+def test_what_chooses_the_figures(result_files, tmp_path):
+    res = invoke(
+        "plot", result_files["pin"], "--what", "energy,path", "--what", "loads", "-o", tmp_path
+    )
+    assert res.exit_code == 0, res.output
+    assert sorted(p.name for p in tmp_path.iterdir()) == [
+        "pin_energy.png",
+        "pin_loads.png",
+        "pin_path.png",
+    ]
+    assert res.stderr.count("wrote") == 3
+
+
+def test_a_file_without_frequencies_is_left_out_with_a_note(result_files, tmp_path):
+    with xr.open_dataset(result_files["pin"], engine="h5netcdf") as ds:
+        old = ds.load().drop_vars(["system_frequency"])
+    old.to_netcdf(tmp_path / "old.nc", engine="h5netcdf")
+    res = invoke("plot", tmp_path / "old.nc", "--what", "frequencies,tip", "-o", tmp_path)
+    assert res.exit_code == 0, res.output
+    assert "note: frequencies: spaghetti: no frequencies stored" in res.stderr
+    assert sorted(p.name for p in tmp_path.glob("*.png")) == ["old_tip.png"]
+
+
+@pytest.mark.parametrize(
+    "args, message",
+    [
+        (("plot", "nothing.nc"), "nothing.nc: no such result file"),
+        (("plot", "RUN", "nothing.nc"), "nothing.nc: no such result file"),
+        (("plot", "afile"), "afile: not a NetCDF result file"),
+        (("plot", "adir"), "adir: is a directory, not a result file"),
+        (("plot", "other.nc"), "other.nc: not a varbeam result file"),
+        (
+            ("plot", "RUN", "--what", "tip,nosuch"),
+            "--what: unknown figure 'nosuch' (allowed: "
+            "path, tip, theta, shapes, deflection, loads, energy, frequencies, all)",
+        ),
+        (("plot", "RUN", "-o", "afile"), "--output-dir: 'afile' exists and is not a directory"),
+        (("plot", "RUN", "-o", "/proc/figs"), "--output-dir: cannot write '/proc/figs'"),
+    ],
+)
+def test_bad_arguments_are_one_line_with_status_2(
+    args, message, result_files, tmp_path, monkeypatch
+):
+    monkeypatch.chdir(tmp_path)
+    (tmp_path / "afile").write_text("not a result")
+    (tmp_path / "adir").mkdir()
+    xr.Dataset({"x": ("t", [1.0, 2.0])}).to_netcdf(tmp_path / "other.nc", engine="h5netcdf")
+    args = [str(result_files["pin"]) if a == "RUN" else a for a in args]
+    res = invoke(*args)
+    assert res.exit_code == 2, res.output
+    err = res.stderr.strip()
+    assert err.count("\n") == 0 and err.startswith("error:") and message in err, err
+    assert "Traceback" not in res.output
+    assert not list(tmp_path.glob("*.png"))
+
+
+def test_plot_help_names_every_figure():
+    res = invoke("plot", "--help")
+    text = " ".join(res.stdout.replace("│", " ").split())
+    assert all(name in text for name in FIGURES)
