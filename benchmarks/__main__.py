@@ -26,6 +26,7 @@ from . import (
     seed,
     startup,
     stiffening,
+    sweep,
     tolerance,
     versus,
     work_precision,
@@ -51,6 +52,7 @@ CASES: dict[str, Callable[[Context], None]] = {
     startup.CASE: startup.run,
     peer.CASE: peer.run,
     versus.CASE: versus.run,
+    sweep.CASE: sweep.run,
 }
 
 

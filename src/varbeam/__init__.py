@@ -7,6 +7,7 @@ Layers (data flows one way):
 * :mod:`varbeam.formulation` - shape integrals, FFRF equations, Craig-Bampton reduction
 * :mod:`varbeam.integrate` - time integrators (generalized-alpha, Radau cross-check)
 * :mod:`varbeam.results` - recovered quantities, files
+* :mod:`varbeam.study` - parameter studies on Dask (:func:`varbeam.sweep`, ``varbeam sweep``)
 * :mod:`varbeam.plotting`, :mod:`varbeam.cli` - figures and the command line
 
 Quick start::
@@ -21,7 +22,7 @@ from __future__ import annotations
 
 __version__ = "0.2.0"
 
-__all__ = ["ScenarioError", "__version__", "load_scenario", "modified", "simulate"]
+__all__ = ["ScenarioError", "__version__", "load_scenario", "modified", "simulate", "sweep"]
 
 
 def __getattr__(name: str):
@@ -30,6 +31,10 @@ def __getattr__(name: str):
         from .simulation import simulate
 
         return simulate
+    if name == "sweep":
+        from .study import sweep
+
+        return sweep
     if name in ("load_scenario", "modified", "ScenarioError"):
         from . import scenario
 

@@ -298,6 +298,10 @@ def run(
             help="tip position tolerance (m): choose the step and the mesh (sets solver.tolerance)",
         ),
     ] = None,
+    animate: Annotated[
+        Path | None,
+        typer.Option("--animate", help="at the end, write the animation: FILE.mp4|.gif|.html"),
+    ] = None,
     debug: DebugOption = False,
 ) -> None:
     """Run a scenario and write its results."""
@@ -317,6 +321,8 @@ def run(
                     {"solver.tolerance": tolerance, "solver.step": 1e-3, "mesh.elements": 5},
                 )
             check_destinations(output, csv, plot)
+            if animate is not None:
+                _animation_destination("--animate", animate)
             result = _with_progress(
                 sc.name or "run",
                 sc.solver.t_end,
@@ -329,13 +335,29 @@ def run(
                     error_estimate=error_estimate,
                 ),
             )
+        except KeyboardInterrupt:
+            # a single run returns what it computed; this is a sequence of runs (a
+            # tolerance's sizing, or the companions of an error estimate) cut short
+            kept = f"; the run's own results are in {output}" if output and output.exists() else ""
+            _say(
+                "[bold yellow]interrupted:[/]",
+                f"the runs of the error estimate or of the tolerance were not finished{kept}",
+            )
+            raise typer.Exit(130) from None
         except (ScenarioError, ValueError, OSError) as exc:
             _fail(_located(exc, scenario), debug)
-        _finish(result, output, csv, plot, sc.name or "run")
+        _finish(result, output, csv, plot, sc.name or "run", animate)
 
 
-def _finish(result, output: Path | None, csv: Path | None, plot: Path | None, name: str) -> None:
-    """Summary, CSV and figures after a run (the NetCDF file is already written)."""
+def _finish(
+    result,
+    output: Path | None,
+    csv: Path | None,
+    plot: Path | None,
+    name: str,
+    animate: Path | None = None,
+) -> None:
+    """Summary, CSV, figures and animation after a run (the NetCDF file is already written)."""
     _summary(result)
     attrs = result.dataset.attrs
     if "tolerance_m" in attrs:
@@ -357,6 +379,11 @@ def _finish(result, output: Path | None, csv: Path | None, plot: Path | None, na
             from .plotting import write_figures
 
             written.extend(write_figures(result, plot, name))
+        if animate is not None:
+            try:
+                written.append(_render_animation(result, animate))
+            except ValueError as exc:  # e.g. a run that stopped at its first sample
+                raise OSError(f"--animate: {exc}") from None
     except OSError as exc:
         # checked before the run; this is a destination that went away during it
         for path in written:
@@ -502,6 +529,373 @@ def compare(
             )
         if stopped:
             raise typer.Exit(EXIT_INCOMPLETE)
+
+
+@app.command(cls=_Command)
+def modes(
+    scenario: ScenarioArg,
+    lengths: Annotated[
+        str | None,
+        typer.Option(
+            "--lengths", help="MIN:MAX:N lengths (m), or one length; default: the run's extremes"
+        ),
+    ] = None,
+    hub_rate: Annotated[
+        float | None, typer.Option("--hub-rate", help="hub rate (rad/s) to linearise about")
+    ] = None,
+    hub_rates: Annotated[
+        str | None,
+        typer.Option("--hub-rates", help="MIN:MAX:N hub rates (rad/s): a Campbell diagram"),
+    ] = None,
+    reduction: Annotated[
+        str | None,
+        typer.Option("--modes", help="compare with Craig-Bampton modes B[,A] (0: full only)"),
+    ] = None,
+    count: Annotated[int, typer.Option("--count", help="modes per model in the table")] = 4,
+    plot: Annotated[
+        Path | None,
+        typer.Option("--plot", help="write frequency, Campbell and mode-shape figures (PNG) here"),
+    ] = None,
+    csv: Annotated[Path | None, typer.Option("--csv", help="write the table as CSV")] = None,
+    strict: StrictOption = False,
+    debug: DebugOption = False,
+) -> None:
+    """Natural frequencies and mode shapes against length and hub rate (full and reduced)."""
+    from rich.markup import escape
+
+    from .scenario import ScenarioError
+
+    with _plain_warnings():
+        try:
+            from .modal_analysis import modal_survey, parse_range
+
+            if hub_rate is not None and hub_rates is not None:
+                raise ValueError("give --hub-rate R or --hub-rates A:B:N, not both")
+            grid = None if lengths is None else parse_range(lengths, "--lengths", positive=True)
+            rates = None if hub_rate is None else [hub_rate]
+            if hub_rates is not None:
+                rates = parse_range(hub_rates, "--hub-rates", positive=False)
+            if count < 1:
+                raise ValueError(f"--count must be an integer >= 1, got {count}")
+            kept = None if reduction is None else parse_modes(reduction)
+            check_destinations(csv=csv, plot=plot)
+            sc = _load(scenario, None, strict)
+            survey = modal_survey(sc, grid, rates, kept, count)
+        except (ScenarioError, ValueError, OSError) as exc:
+            if debug:
+                raise
+            message = str(exc) if str(exc).startswith("--") else _located(exc, scenario)
+            # emoji=False: rich would draw "A:B:N" as "A", a B emoji, "N"
+            _stderr().print(f"[bold red]error:[/] {escape(message)}", emoji=False, soft_wrap=True)
+            raise typer.Exit(EXIT_INPUT) from None
+        from rich.console import Console
+
+        out = Console(width=None if Console().is_terminal else 160)
+        out.print(survey.table())
+        for note in survey.notes:
+            _say("note:", note)
+        written = []
+        if csv is not None:
+            written.append(survey.to_csv(csv))
+        if plot is not None:
+            from .modal_analysis import write_modal_figures
+
+            written.extend(write_modal_figures(survey, plot))
+        for path in written:
+            _stderr().print(f"  wrote {path}", highlight=False, markup=False)
+
+
+# ---------------------------------------------------------------- varbeam sweep
+
+
+def _sweep_progress(console, total: int, label: str):
+    """A rich progress bar (cases done, failed, time left) and its callback."""
+    from rich.progress import (
+        BarColumn,
+        MofNCompleteColumn,
+        Progress,
+        TextColumn,
+        TimeElapsedColumn,
+        TimeRemainingColumn,
+    )
+
+    bar = Progress(
+        TextColumn("[bold]{task.description}"),
+        BarColumn(),
+        MofNCompleteColumn(),
+        TextColumn("cases, {task.fields[failed]} failed,"),
+        TimeRemainingColumn(),
+        TextColumn("left,"),
+        TimeElapsedColumn(),
+        console=console,
+        transient=True,
+    )
+    task = bar.add_task(label, total=total, failed=0)
+    state = {"first": True}
+
+    def update(p) -> None:
+        if state["first"]:
+            state["first"] = False
+            bar.reset(task, total=p.total, completed=p.done, failed=p.failed)
+        else:
+            bar.update(task, completed=p.done, failed=p.failed)
+
+    return bar, update
+
+
+@app.command(cls=_Command)
+def sweep(
+    study: Annotated[
+        str,
+        typer.Argument(
+            help="study file (TOML) or built-in study: reverse-spaghetti-map, "
+            "reverse-spaghetti-map-strain"
+        ),
+    ],
+    output: Annotated[
+        Path | None,
+        typer.Option("--output", "-o", help="Zarr store (default: STUDY-NAME.zarr here)"),
+    ] = None,
+    netcdf: Annotated[
+        Path | None, typer.Option("--netcdf", help="also write the dataset as NetCDF here")
+    ] = None,
+    scheduler: Annotated[
+        str | None,
+        typer.Option("--scheduler", help="address of a Dask scheduler (default: a LocalCluster)"),
+    ] = None,
+    workers: Annotated[
+        int | None, typer.Option("--workers", help="LocalCluster worker processes (default: cores)")
+    ] = None,
+    batch_size: Annotated[
+        int | None, typer.Option("--batch-size", help="cases per Dask task (default: automatic)")
+    ] = None,
+    plot: Annotated[
+        Path | None, typer.Option("--plot", help="write the heat map and line plots (PNG) here")
+    ] = None,
+    overwrite: Annotated[
+        bool,
+        typer.Option("--overwrite", help="replace a store that holds another study", metavar=""),
+    ] = False,
+    dry_run: Annotated[
+        bool,
+        typer.Option("--dry-run", help="validate every case and stop (nothing runs)", metavar=""),
+    ] = False,
+    debug: DebugOption = False,
+) -> None:
+    """Run a parameter study on Dask; results in one Zarr store, continued on a rerun."""
+    from .scenario import ScenarioError
+
+    con = _stderr()
+    try:
+        from .study import load_study, plan_study
+
+        if workers is not None and workers < 1:
+            raise ValueError(f"--workers must be >= 1, got {workers}")
+        if batch_size is not None and batch_size < 1:
+            raise ValueError(f"--batch-size must be >= 1, got {batch_size}")
+        if workers is not None and scheduler is not None:
+            raise ValueError(
+                "--workers sizes the LocalCluster; with --scheduler start the workers there"
+            )
+        spec, folder = load_study(study)
+        plan = plan_study(spec, folder=folder)
+        plan.validate()
+        store = output or Path(f"{spec.name or 'study'}.zarr")
+        if store.exists() and not store.is_dir():
+            raise ValueError(f"--output: '{store}' exists and is not a Zarr store (a directory)")
+        writable_directory("--output", store.parent, store)
+        check_destinations(netcdf, None, plot, output_option="--netcdf")
+    except (ScenarioError, ValueError, OSError) as exc:
+        _fail(str(exc), debug)
+    shape = " x ".join(str(n) for _, n in plan.dims)
+    con.print(
+        f"study {spec.name}: {plan.size} cases ({shape}: {', '.join(d for d, _ in plan.dims)}), "
+        f"all valid; store {store}",
+        highlight=False,
+        markup=False,
+        soft_wrap=True,
+    )
+    if dry_run:
+        return
+    from .study import run_study
+    from .study.engine import summary
+
+    bar = None
+    started: dict[str, int] = {}
+
+    def progress(p) -> None:
+        if not started:
+            started["done"] = p.done
+            if p.done:
+                con.print(
+                    f"continuing: {p.done} of {p.total} cases already in the store, "
+                    f"running {p.total - p.done}",
+                    highlight=False,
+                    markup=False,
+                )
+        if update is not None:
+            update(p)
+
+    update = None
+    if con.is_terminal:
+        bar, update = _sweep_progress(con, plan.size, spec.name or "sweep")
+    try:
+        with bar if bar is not None else contextlib.nullcontext():
+            ds, report = run_study(
+                plan,
+                output=store,
+                scheduler=scheduler,
+                workers=workers,
+                batch_size=batch_size,
+                overwrite=overwrite,
+                progress=progress,
+            )
+    except KeyboardInterrupt:
+        _say(
+            "[bold yellow]interrupted:[/]",
+            f"finished batches are in {store}; rerun the same command to continue",
+        )
+        raise typer.Exit(130) from None
+    except (ScenarioError, ValueError, OSError) as exc:
+        _fail(str(exc), debug)
+    except Exception as exc:  # the scheduler is unreachable, a worker cannot start...
+        if debug:
+            raise
+        _say("[bold red]error:[/]", f"{type(exc).__name__}: {exc}")
+        raise typer.Exit(EXIT_INCOMPLETE) from None
+    status = ds["status"].values.astype(object)
+    counts = {k: int((status == k).sum()) for k in ("complete", "stopped", "refused", "error")}
+    con.print(summary(report, counts), highlight=False, markup=False, soft_wrap=True)
+    written = [store]
+    if netcdf is not None:
+        from .study.store import to_netcdf
+
+        written.append(to_netcdf(ds, netcdf))
+    if plot is not None:
+        from .study.plots import write_study_figures
+
+        written.extend(write_study_figures(ds, plot, spec.name or "study"))
+    for path in written:
+        con.print(f"  wrote {path}", highlight=False, markup=False)
+    if counts["error"]:
+        _say(
+            "[bold yellow]incomplete:[/]",
+            f"{counts['error']} case(s) failed unexpectedly (status 'error', reason in the store)",
+        )
+        raise typer.Exit(EXIT_INCOMPLETE)
+
+
+# ---------------------------------------------------------------- varbeam animate, plot
+
+
+def _animation_destination(option: str, path: Path) -> None:
+    """Refuse an animation file whose format is unknown or that cannot be written."""
+    from .plotting.animation import animation_format
+
+    animation_format(path, option)
+    if path.is_dir():
+        raise ValueError(f"{option}: '{path}' is a directory; give a file name")
+    writable_directory(option, path.parent, path)
+
+
+def _render_animation(result, path: Path, **options) -> Path:
+    """Write the animation of ``result`` under a progress bar (simulated time of the
+    frames); ``options`` are those of :class:`varbeam.plotting.BeamAnimation`."""
+    from .plotting.animation import BeamAnimation
+
+    anim = BeamAnimation(result, **options)
+    return _with_progress(
+        f"animate {path.name}", float(anim.times[-1]), lambda progress: anim.save(path, progress)
+    )
+
+
+ResultArg = Annotated[
+    Path, typer.Argument(metavar="RUN.nc", help="a result file (RUN.nc, or RUN.nc.partial)")
+]
+
+
+@app.command(cls=_Command)
+def animate(
+    result_file: ResultArg,
+    output: Annotated[
+        Path | None,
+        typer.Option("--output", "-o", help="the animation: FILE.mp4 | FILE.gif | FILE.html"),
+    ] = None,
+    fps: Annotated[float, typer.Option("--fps", help="frames per second")] = 30.0,
+    speed: Annotated[
+        float, typer.Option("--speed", help="simulated seconds per second (1: real time)")
+    ] = 1.0,
+    start: Annotated[
+        float | None, typer.Option("--start", help="first simulated time shown (s)")
+    ] = None,
+    end: Annotated[
+        float | None, typer.Option("--end", help="last simulated time shown (s)")
+    ] = None,
+    scale: Annotated[
+        float, typer.Option("--scale", help="exaggerate the elastic deflection by this factor")
+    ] = 1.0,
+    debug: DebugOption = False,
+) -> None:
+    """Animate a result: the beam in the plane over time (MP4, GIF or HTML)."""
+    from .results.stored import open_result
+    from .scenario import ScenarioError
+
+    with _plain_warnings():
+        try:
+            if output is None:
+                raise ValueError("--output: give the animation file (allowed: .mp4, .gif, .html)")
+            _animation_destination("--output", output)
+            result = open_result(result_file)
+            path = _render_animation(
+                result, output, fps=fps, speed=speed, start=start, end=end, scale=scale
+            )
+        except (ScenarioError, ValueError, OSError) as exc:
+            _fail(str(exc), debug)
+    _stderr().print(f"  wrote {path}", highlight=False, markup=False, soft_wrap=True)
+
+
+@app.command(cls=_Command)
+def plot(
+    result_files: Annotated[
+        list[Path],
+        typer.Argument(
+            metavar="RUN.nc",
+            help="result files (complete or not, or RUN.nc.partial); several share each figure",
+        ),
+    ],
+    output_dir: Annotated[
+        Path, typer.Option("--output-dir", "-o", help="where to write the PNG files")
+    ] = Path("."),
+    what: Annotated[
+        list[str] | None,
+        typer.Option(
+            "--what",
+            help="figures, repeated or comma-separated: path, tip, theta, shapes, deflection, "
+            "loads, energy, frequencies, all (default: all, in this order)",
+        ),
+    ] = None,
+    debug: DebugOption = False,
+) -> None:
+    """Figures from result files: motion, deflection, loads, energies, frequencies."""
+    from .scenario import ScenarioError
+
+    with _plain_warnings():
+        try:
+            from .plotting.figures import figure_names, write_plots
+            from .results.stored import open_result
+
+            names = figure_names(what)
+            if output_dir.exists() and not output_dir.is_dir():
+                raise ValueError(f"--output-dir: '{output_dir}' exists and is not a directory")
+            writable_directory("--output-dir", output_dir)
+            results = [open_result(path) for path in result_files]
+            paths, notes = write_plots(results, output_dir, names)
+        except (ScenarioError, ValueError, OSError) as exc:
+            _fail(str(exc), debug)
+    for note in notes:
+        _say("note:", note)
+    for path in paths:
+        _stderr().print(f"  wrote {path}", highlight=False, markup=False, soft_wrap=True)
 
 
 def main() -> None:
