@@ -44,6 +44,7 @@ def test_run_writes_netcdf_csv_and_figures(tmp_path):
     assert header[0] == "time" and set(TIME_SERIES) <= set(header)
     # figures are named after the scenario's own name (the file says "spaghetti")
     assert sorted(p.name for p in plots.iterdir()) == [
+        "spaghetti_rigid.png",
         "spaghetti_shapes.png",
         "spaghetti_tip_x_theta.png",
     ]

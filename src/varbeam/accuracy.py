@@ -156,7 +156,7 @@ def companion_settings(scenario: Scenario) -> Companions:
     h = scenario.solver.step
     n = scenario.mesh.elements
     finer = 2 * n
-    reduced = scenario.reduction.method != "none"
+    reduced = scenario.reduction.method == "craig-bampton"
     modes = scenario.reduction.bending_modes if reduced else None
     quiet = {"output.snapshots": []}
     comp = Companions(h, n, finer, modes)
@@ -517,7 +517,7 @@ def simulate_to_tolerance(
             f"{longest:g} m beam); ask for at least that"
         )
     scales = _tolerance_outputs(longest)
-    reduced = scenario.reduction.method != "none"
+    reduced = scenario.reduction.method == "craig-bampton"
     base = modified(scenario, {"solver.tolerance": None})
     h, n = _initial_settings(base)
     h = _round_step(h, t_end)

@@ -870,8 +870,8 @@ def plot(
         list[str] | None,
         typer.Option(
             "--what",
-            help="figures, repeated or comma-separated: path, tip, theta, shapes, deflection, "
-            "loads, energy, frequencies, all (default: all, in this order)",
+            help="figures, repeated or comma-separated: path, tip, theta, rigid, shapes, "
+            "deflection, loads, energy, frequencies, all (default: all, in this order)",
         ),
     ] = None,
     debug: DebugOption = False,

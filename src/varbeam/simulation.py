@@ -25,6 +25,7 @@ from .formulation.reduction import (
     CraigBamptonBasis,
     craig_bampton_basis,
     reduce,
+    rigid_basis,
     with_stiffening_columns,
 )
 from .formulation.shape_integrals import shape_integrals
@@ -73,6 +74,25 @@ class Discretisation:
         )
 
 
+#: The series a rigid counterpart computes (the large motion).
+RIGID_SERIES = ("tip_x", "tip_y", "theta")
+
+
+def rigid_counterpart(scenario: Scenario) -> Scenario:
+    """The scenario with the beam rigid (``reduction.method = "rigid"``): the rigid
+    variable-length pendulum with the same length profile, support, payload, loads,
+    initial state and output grid, with which an elastic run is compared."""
+    return modified(
+        scenario,
+        {
+            "reduction.method": "rigid",
+            "reduction.cutoff_frequency": None,
+            "output.snapshots": [],
+            "output.loads": "samples",
+        },
+    )
+
+
 def with_modes(scenario: Scenario, bending: int, axial: int = 0) -> Scenario:
     """A copy of ``scenario`` reduced with ``bending`` and ``axial`` modes (0, 0: full)."""
     if bending == 0 and axial == 0:
@@ -94,6 +114,10 @@ def build_system(scenario: Scenario, model: BeamModel | None = None) -> Discreti
     if red.method == "none":
         return Discretisation(assemble(model))
     full = shape_integrals(model.elements)
+    if red.method == "rigid":
+        # no elastic coordinate, so no strain and no static correction columns
+        basis = rigid_basis(full)
+        return Discretisation(assemble(model, reduce(full, basis), label=basis.label), basis)
     cutoff = (
         (model.beam, model.initial_length, red.cutoff_frequency)
         if red.cutoff_frequency is not None

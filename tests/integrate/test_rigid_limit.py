@@ -57,3 +57,55 @@ def test_tip_mass_changes_the_rigid_limit_as_theory_says():
     error = np.max(np.abs(res["theta"].values - ref["theta"]))
     assert error < 1.5e-5  # measured 6.9e-7
     assert np.max(np.abs(ref["theta"] - without["theta"])) > 1e3 * error
+
+
+@pytest.mark.parametrize(
+    ("rate", "payload"),
+    [(0.1, {}), (-0.1, {}), (0.1, {"loads": {"tip_mass": 2.0}}), (0.1, {"tip_body": "body"})],
+    ids=["extension", "extraction", "tip-mass", "tip-body"],
+)
+def test_rigid_reduction_is_the_rigid_variable_length_pendulum(rate, payload):
+    """``reduction.method = "rigid"`` (no elastic coordinate) converges to the rigid
+    pendulum of the independent angular-momentum model at the scheme's second order:
+    no residual flexibility, whatever the strain measure. Measured at h = 1e-3 s:
+    theta within 2.8e-6 (extension), 1.9e-5 (extraction: pumped, ends at 0.5 m),
+    2.2e-6 (tip mass), 3.6e-6 rad (tip body; its angle 7.0e-5 rad), each falling by
+    about 4 when h halves."""
+    body = {"mass": 2.0, "inertia": 0.01, "offset": 0.1, "angle": -1.0}
+    sections = {k: (body if v == "body" else v) for k, v in payload.items()}
+    length = lambda s: (1 + rate * s, rate, 0.0)  # noqa: E731
+
+    def errors(step: float, strain: str) -> tuple[float, float, dict]:
+        sc = scenario(
+            beam={"strain": strain},
+            length_profile={"rate": rate},
+            reduction={"method": "rigid"},
+            solver={"step": step},
+            **sections,
+        )
+        res = simulate(sc)
+        assert res.dataset.attrs["model"] == "rigid"
+        assert res.dataset.attrs["elastic_coordinates"] == 0
+        assert np.max(np.abs(res["tip_w"].values)) == 0.0  # no elastic deflection at all
+        ref = rigid_pendulum(
+            -5 * math.pi / 12,
+            length,
+            res["time"].values,
+            M_PER_L,
+            tip_mass=sections.get("loads", {}).get("tip_mass", 0.0),
+            body=None if "tip_body" not in sections else tuple(body.values()),
+        )
+        theta = np.max(np.abs(res["theta"].values - ref["theta"]))
+        phi = 0.0
+        if "tip_body" in sections:
+            phi = np.max(np.abs(res["tip_body_angle"].values - ref["phi"]))
+        return theta, phi, ref
+
+    for strain in ("linear", "quadratic"):
+        theta, phi, ref = errors(1e-3, strain)
+        assert theta < 4e-5 and phi < 2e-4, (strain, theta, phi)
+    theta_half, phi_half, _ = errors(5e-4, "linear")
+    assert theta_half < theta / 3.0 and phi_half <= max(phi / 3.0, 1e-9)  # second order
+    # the elastic beam differs clearly: the check can fail
+    elastic = simulate(scenario(length_profile={"rate": rate}, **sections))
+    assert np.max(np.abs(elastic["theta"].values - ref["theta"])) > 30 * theta

@@ -128,7 +128,7 @@ def test_a_file_without_frequencies_is_left_out_with_a_note(result_files, tmp_pa
         (
             ("plot", "RUN", "--what", "tip,nosuch"),
             "--what: unknown figure 'nosuch' (allowed: "
-            "path, tip, theta, shapes, deflection, loads, energy, frequencies, all)",
+            "path, tip, theta, rigid, shapes, deflection, loads, energy, frequencies, all)",
         ),
         (("plot", "RUN", "-o", "afile"), "--output-dir: 'afile' exists and is not a directory"),
         (("plot", "RUN", "-o", "/proc/figs"), "--output-dir: cannot write '/proc/figs'"),

@@ -77,7 +77,10 @@ class CraigBamptonBasis:
 
     @property
     def label(self) -> str:
-        """``cms-<bending>-<axial>``, with ``+<static>`` when there are static columns."""
+        """``cms-<bending>-<axial>``, with ``+<static>`` when there are static columns;
+        ``rigid`` for no column at all (:func:`rigid_basis`)."""
+        if self.matrix.shape[1] == 0:
+            return "rigid"
         extra = f"+{self.n_static}" if self.n_static else ""
         return f"cms-{self.n_bending}-{self.n_axial}{extra}"
 
@@ -268,6 +271,16 @@ def craig_bampton_basis(
             "the reduction keeps no elastic coordinate: ask for at least one mode" + hint
         )
     return CraigBamptonBasis(matrix, kinds, np.concatenate([lam_b, lam_a]))
+
+
+def rigid_basis(integrals: ShapeIntegrals) -> CraigBamptonBasis:
+    """The basis with no column: no elastic coordinate, the beam a rigid rod.
+
+    Projected on it every operator keeps only its rigid entry (row and column 0: the
+    mass moments of the rod of length L), so the same kernels integrate the rigid
+    variable-length pendulum, with the beam's support and payload.
+    """
+    return CraigBamptonBasis(np.zeros((integrals.n_coordinates, 0)), (), np.zeros(0))
 
 
 def _cutoff_eigenvalues(K, M, family, boundary, label: str) -> np.ndarray:

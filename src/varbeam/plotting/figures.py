@@ -262,18 +262,25 @@ def plot_tip_and_rotation(
 def write_figures(
     result: SimulationResult, directory: str | Path, stem: str | None = None
 ) -> list[Path]:
-    """Write Figure 3 (``<stem>_shapes.png``) and Figure 4 (``<stem>_tip_x_theta.png``)."""
+    """The figures of ``run --plot``, the large motion first, then what the beam's
+    flexibility adds to it: Figure 4 (``<stem>_tip_x_theta.png``: tip X and theta),
+    the difference from the rigid variable-length pendulum (``<stem>_rigid.png``) and
+    Figure 3 (``<stem>_shapes.png``: the neutral axis and its elastic deflection)."""
     directory = Path(directory)
     stem = stem or result.dataset.attrs.get("scenario_name") or "run"
     label = str(result.dataset.attrs.get("model", "full"))
-    return [
-        plot_shapes(result, directory / f"{stem}_shapes.png"),
+    paths = [
         plot_tip_and_rotation(
             [(label, result)],
             directory / f"{stem}_tip_x_theta.png",
             title=f"{stem}: tip X and body rotation",
-        ),
+        )
     ]
+    if result.dataset.sizes.get("time", 0) and "tip_x" in result.dataset:
+        runs = run_labels([result])
+        paths.append(plot_rigid_difference(runs, directory / f"{stem}_rigid.png"))
+    paths.append(plot_shapes(result, directory / f"{stem}_shapes.png"))
+    return paths
 
 
 # -- the figures of ``varbeam plot`` ------------------------------------------------------
@@ -343,6 +350,67 @@ def plot_theta(runs: Sequence[Run], path: str | Path) -> Path:
             ("length L (m)", [("length", "L", 1.0)]),
         ],
     )
+
+
+def rigid_results(runs: Sequence[Run]) -> list[SimulationResult | None]:
+    """Each run's rigid counterpart (:func:`varbeam.simulation.rigid_counterpart` of its
+    stored scenario), computed now: a fraction of a second each; None where the
+    stored scenario cannot be read back."""
+    import warnings
+
+    from ..scenario import ScenarioError, parse_scenario
+    from ..simulation import RIGID_SERIES, rigid_counterpart, simulate
+
+    out: list[SimulationResult | None] = []
+    for run in runs:
+        try:
+            sc = parse_scenario(str(run.ds.attrs["scenario"]), "stored scenario")
+            rigid = rigid_counterpart(sc)
+            t_reached = float(run.time[-1]) if run.time.size else 0.0
+            if t_reached < rigid.solver.t_end:
+                rigid = rigid.model_copy(
+                    update={"solver": rigid.solver.model_copy(update={"t_end": t_reached})}
+                )
+            with warnings.catch_warnings():
+                warnings.simplefilter("ignore")
+                out.append(simulate(rigid, series=RIGID_SERIES))
+        except (KeyError, ScenarioError, ValueError):
+            out.append(None)
+    return out
+
+
+def plot_rigid_difference(runs: Sequence[Run], path: str | Path) -> Path:
+    """The elastic beam against the rigid variable-length pendulum of the same scenario:
+    tip X with the rigid one dashed (m), the distance between the two tips (mm) and the
+    difference in theta (mrad) against time: what the beam's flexibility changes."""
+    rigid = rigid_results(runs)
+    fig, axes = _figure(7.5, 8.0, rows=3, sharex=True)
+    for k, (run, rig) in enumerate(zip(runs, rigid, strict=True)):
+        if rig is None:
+            continue
+        color = f"C{k}"
+        n = min(run.time.size, rig.dataset.sizes["time"])
+        t = run.time[:n]
+        ds, rs = run.ds, rig.dataset
+        prefix = f"{run.label}: " if len(runs) > 1 else ""
+        axes[0].plot(t, ds["tip_x"].values[:n], "-", color=color, lw=1.4, label=f"{prefix}beam")
+        axes[0].plot(t, rs["tip_x"].values[:n], "--", color=color, lw=1.1, label=f"{prefix}rigid")
+        gap = np.hypot(
+            ds["tip_x"].values[:n] - rs["tip_x"].values[:n],
+            ds["tip_y"].values[:n] - rs["tip_y"].values[:n],
+        )
+        axes[1].plot(t, 1e3 * gap, "-", color=color, lw=1.3, label=run.label)
+        axes[2].plot(
+            t, 1e3 * (ds["theta"].values[:n] - rs["theta"].values[:n]), "-", color=color, lw=1.3
+        )
+    axes[0].set_ylabel("tip X (m)")
+    axes[1].set_ylabel("tip distance from\nthe rigid tip (mm)")
+    axes[2].set_ylabel("theta - theta rigid (mrad)")
+    axes[2].set_xlabel("time (s)")
+    _finish_axes(axes[:1])
+    _finish_axes(axes[1:], legend=len(runs) > 1)
+    fig.suptitle(_title(runs, "elastic beam against the rigid variable-length pendulum"))
+    return _save(fig, path, left=0.14, right=0.97, bottom=0.07, top=0.93, hspace=0.12)
 
 
 def plot_deflection(runs: Sequence[Run], path: str | Path) -> Path:
@@ -515,6 +583,12 @@ FIGURES: dict[str, FigureKind] = {
     ),
     "tip": FigureKind("tip X and Y (m) against time", plot_tip, _needs("tip_x", "tip_y")),
     "theta": FigureKind("theta (rad), its rate (rad/s) and L (m) against time", plot_theta),
+    "rigid": FigureKind(
+        "the beam against the rigid variable-length pendulum of its scenario: tip X (m), "
+        "tip distance (mm), theta difference (mrad)",
+        plot_rigid_difference,
+        _needs("tip_x", "tip_y", "theta"),
+    ),
     "shapes": FigureKind(
         "neutral axis (m) and elastic deflection (mm) at the snapshot times",
         _plot_shapes_runs,

@@ -349,9 +349,15 @@ class TipLoadSection(Section):
 
 
 class ReductionSection(Section):
-    """[reduction]: none, or Craig-Bampton with a number of modes per family."""
+    """[reduction]: none, Craig-Bampton with a number of modes per family, or rigid.
 
-    method: Literal["none", "craig-bampton"] = "none"
+    ``rigid`` keeps no elastic coordinate: the beam is a rigid rod of length L(t)
+    with the beam's mass (the limit EI, EA -> infinity), its payload and support as
+    given. It is the rigid variable-length pendulum that the elastic runs are
+    compared with.
+    """
+
+    method: Literal["none", "craig-bampton", "rigid"] = "none"
     bending_modes: int = Field(1, ge=0, description="fixed-interface bending modes, >= 0")
     axial_modes: int = Field(0, ge=0, description="fixed-interface axial modes, >= 0")
     cutoff_frequency: Positive | None = Field(
