@@ -135,7 +135,9 @@ def evaluate_case(
 ) -> CaseOutcome:
     """Run one case (``simulate(modified(base, changes))``) and reduce its outputs.
 
-    A refused or diverging case is an outcome, never an exception.
+    The run computes only the time series the outputs reduce (``simulate(...,
+    series=...)``), each exactly as a full run does. A refused or diverging case is
+    an outcome, never an exception.
     """
     from ..simulation import simulate
 
@@ -145,7 +147,12 @@ def evaluate_case(
         with warnings.catch_warnings(record=True) as record:
             warnings.simplefilter("always")
             scenario = modified(base, changes)
-            result = simulate(scenario)
+            try:
+                # only the series the outputs reduce: each is computed exactly as in a
+                # full result, without the energies and the power balance of the rest
+                result = simulate(scenario, series={out.variable for out in outputs.values()})
+            except ValueError:
+                result = simulate(scenario)  # an output of a variable that is not a series
         caught = list(dict.fromkeys(str(w.message) for w in record))
     except ScenarioError as exc:
         return CaseOutcome(
