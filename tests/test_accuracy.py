@@ -5,15 +5,16 @@ step's with h / 8 on the same mesh, the mesh's with 8 n elements at the same ste
 the total's with h / 8 and 4 n (a reduced model's against the full model). Measured
 ratios estimate / true (time step, mesh, total) of the tip position:
 
-    spaghetti        0.87  1.40  2.1     reverse-spaghetti  1.25  1.29  1.4
-    horizontal, V>0  0.67  1.34  7.6     horizontal, V<0    1.31  1.16  1.5
-    spaghetti-cms    1.08  1.23  0.87    crane-payload      1.70  1.41  2.2
-    spin-up          1.00  1.01  1.08
+    spaghetti        0.87  1.40  1.75    reverse-spaghetti  1.25  1.29  1.41
+    horizontal, V>0  0.67  1.34  3.50    horizontal, V<0    1.31  1.16  1.38
+    spaghetti-cms    1.08  1.23  0.84    crane-payload      1.70  1.41  1.49
+    spin-up          1.00  1.01  1.07
 
 (theta and the tip deflection alike). The one total beyond a factor of 3 is the
 horizontal release paid out: there the time step's and the mesh's errors (each
-2.2e-4 m, each estimated within a factor 1.5) cancel to 5.5e-5 m, which the
-estimate does not assume; it stays an over-estimate.
+2.2e-4 m, each estimated within a factor 1.5) cancel to 5.5e-5 m; the signed sum of
+the estimated series catches most of the cancellation, not all of it (an
+over-estimate).
 """
 
 import pytest
@@ -33,7 +34,7 @@ CASES = {
     "spin-up": ("spin-up", {}),
 }
 #: Cases whose sources cancel in the total (see the module docstring): bound above only.
-CANCELLING = {"horizontal-paid-out": 8.0}
+CANCELLING = {"horizontal-paid-out": 4.0}
 
 
 def case(name: str):

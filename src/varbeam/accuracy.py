@@ -183,7 +183,9 @@ def estimate_errors(
         e_time = e_mesh = math.nan
         p = lo
         if "step2" in results:
-            d1 = _signed_difference(main, results["step2"], name)
+            # y_h - y = C h^p gives y_2h - y_h = (2^p - 1) C h^p: the error of y_h, signed
+            # like the mesh's and the modes' (so that the total adds them correctly)
+            d1 = _signed_difference(results["step2"], main, name)
             m1 = _magnitude(d1)
             if "step4" in results:
                 m2 = _difference(results["step2"], results["step4"], name)
@@ -262,15 +264,25 @@ def _not_interrupted(result: SimulationResult) -> SimulationResult:
     return result
 
 
+def _reached(result: SimulationResult) -> float:
+    t = result.dataset["time"].values
+    return float(t[-1]) if t.size else -math.inf
+
+
 def _run_companions(
-    comp: Companions, simulate: Callable[..., SimulationResult]
+    comp: Companions, simulate: Callable[..., SimulationResult], main: SimulationResult
 ) -> dict[str, SimulationResult]:
+    """The companions' results; one the checks refuse (e.g. a step too coarse), or one
+    that stops before ``main`` does, is left out (its source's estimate is then nan,
+    rather than an estimate over part of the run)."""
     results = {}
     for key, sc in comp.runs.items():
         try:
-            results[key] = _not_interrupted(simulate(sc, series=COMPANION_SERIES))
+            res = _not_interrupted(simulate(sc, series=COMPANION_SERIES))
         except ScenarioError:
-            continue  # a companion the checks refuse (e.g. a step too coarse): no estimate
+            continue
+        if _reached(res) >= _reached(main) - 1e-9 * max(1.0, abs(_reached(main))):
+            results[key] = res
     return results
 
 
@@ -292,7 +304,7 @@ def simulate_with_error_estimate(
         main = simulate(scenario, **kwargs)
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
-        results = _run_companions(comp, simulate)
+        results = _run_companions(comp, simulate, main)
     estimates = estimate_errors(main, comp, results)
     _attach(main, estimates, comp, summary_line(estimates))
     return main
@@ -313,6 +325,10 @@ MAX_MESH_REFINEMENT = 4.0
 #: A final run at least this many times finer in step than the pilot gets its time-step
 #: estimate from the pilot (Richardson with that ratio); closer, it gets companions.
 MIN_RICHARDSON_RATIO = 1.5
+#: A further refinement halves the step at least: Richardson with a ratio r divides the
+#: difference by r^p - 1, so a small ratio turns the noise of pre-asymptotic differences
+#: (the high modes the step starts to resolve) into a large estimate.
+REFINEMENT_RATIO = 2.0
 #: Largest predicted work (steps x elements) a tolerance may ask for: about an hour of
 #: computing on one core (a full-model step costs about 1 us per element).
 MAX_ELEMENT_STEPS = 3e9
@@ -389,7 +405,7 @@ def _pilot_estimates(
     lo, hi = TIME_ORDER_RANGE
     out = {}
     for name, (_, _, mesh_order) in ESTIMATED.items():
-        d1 = _signed_difference(pilot, results["step2"], name)
+        d1 = _signed_difference(results["step2"], pilot, name)  # (2^p - 1) e_h
         m1, p = _magnitude(d1), lo
         if "step4" in results:
             m2 = _difference(results["step2"], results["step4"], name)
@@ -436,20 +452,25 @@ def _sized_estimates(
         entry = errors[name]
         p = float(entry["order"])
         diff = _signed_difference(step_partner, final, name)
-        k = diff.shape[0]
-        time1 = diff / (step_ratio**p - 1.0)
+        lengths = [diff.shape[0]]
         if mesh_partner is not None:
             dm = _signed_difference(mesh_partner, final, name)
-            k = min(k, dm.shape[0])
+            lengths.append(dm.shape[0])
+        else:
+            lengths.append(np.asarray(entry["mesh"]).shape[0])
+        if "modes" in entry:
+            lengths.append(np.asarray(entry["modes"]).shape[0])
+        k = min(lengths)  # every part over the same samples
+        time1 = diff[:k] / (step_ratio**p - 1.0)
+        if mesh_partner is not None:
             q = mesh_order if coarse_elements >= ASYMPTOTIC_ELEMENTS else 1.0
             mesh1 = dm[:k] / (mesh_ratio**q - 1.0)
         else:
             q = float(entry["mesh_order"])
             mesh1 = np.asarray(entry["mesh"])[:k]
-        time1 = time1[:k]
         parts = [time1, mesh1]
         modes = 0.0
-        refined = {"time": time1, "order": p, "mesh": mesh1, "mesh_order": float(mesh_order)}
+        refined = {"time": time1, "order": p, "mesh": mesh1, "mesh_order": float(q)}
         if "modes" in entry:
             series = np.asarray(entry["modes"])[:k]
             parts.append(series)
@@ -553,7 +574,7 @@ def simulate_to_tolerance(
 
     def with_companions(sc: Scenario, result: SimulationResult):
         comp = companion_settings(sc)
-        results = _run_companions(comp, simulate)
+        results = _run_companions(comp, simulate, result)
         report.runs += len(comp.runs)
         estimates = estimate_errors(result, comp, results)
         _attach(result, estimates, comp, summary_line(estimates))
@@ -598,7 +619,8 @@ def simulate_to_tolerance(
                         for k, s in scales.items()
                     )
                     n1 = math.ceil(n * min(max(mesh_factor, 1.0), MAX_MESH_REFINEMENT))
-                if reduced and est["modes"] > 0.25 * target:
+                if reduced and math.isfinite(est["modes"]) and est["modes"] > 0.25 * target:
+                    # (a nan/inf modes estimate: no further mode on this mesh to compare)
                     modes1 = modes + 1
                 kept_modes = est["modes"] if reduced and modes1 == modes else 0.0
                 share_time = max(target - mesh_left - kept_modes, 0.25 * target)
@@ -611,13 +633,18 @@ def simulate_to_tolerance(
                     optimistic = max(optimistic, (e_t / share_time) ** 0.5)
                 if round_ > 0:
                     # a second refinement must be one Richardson can measure
-                    factor = max(factor, MIN_RICHARDSON_RATIO)
+                    factor = max(factor, REFINEMENT_RATIO)
                 refuse_if_too_big(h / optimistic, n * max(mesh_factor, 1.0), est["total"])
                 h1 = _round_step(h / min(factor, MAX_REFINEMENT), t_end)
                 # 3. the sized run
                 sized_sc = settings(h1, n1, modes1)
                 say("sized run" if round_ == 0 else "refined run", h1, n1, modes1)
-                result = _not_interrupted(simulate(sized_sc))
+                try:
+                    result = _not_interrupted(simulate(sized_sc))
+                except ScenarioError:
+                    if modes1 == modes:
+                        raise
+                    break  # one more mode than this mesh has: stop with the last run
                 report.runs += 1
                 ratio = h / h1
                 partner = mesh_partner = None

@@ -40,7 +40,7 @@ from .integrate import (
 )
 from .model import BeamModel
 from .results.recorder import RunRecorder, load_checkpoint
-from .results.result import SimulationResult, build_result
+from .results.result import SimulationResult, build_result, selected_series
 from .scenario import Scenario, ScenarioError, modified, scenario_warnings
 
 __all__ = [
@@ -695,6 +695,8 @@ def simulate(
 
         companion_settings(scenario)  # refuses what cannot be estimated, before the run
     run = _prepare(scenario)
+    if series is not None:
+        selected_series(run.disc.system, series)  # unknown names refused before the run
     for note in run.notes:
         warnings.warn(note, stacklevel=2)
     result = _run(run, progress, output, checkpoint_every, flush_every, series=series)

@@ -177,6 +177,9 @@ def evaluate_fields(e: np.ndarray, n: int, xi: np.ndarray) -> dict[str, np.ndarr
     xi = np.ascontiguousarray(np.atleast_1d(np.asarray(xi, dtype=float)))
     squeeze = e.ndim == 1
     e2 = np.atleast_2d(e)
+    if xi.size == 0:
+        out = {name: np.zeros((e2.shape[0], 0)) for name in FIELDS}
+        return {k: v[0] for k, v in out.items()} if squeeze else out
     ops = _field_operators(int(n), xi.tobytes())
     # (B e^T)^T: one sparse product per field for all the states
     out = {name: np.asarray((B @ e2.T).T) for name, B in zip(FIELDS, ops, strict=True)}

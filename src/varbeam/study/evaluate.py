@@ -147,12 +147,10 @@ def evaluate_case(
         with warnings.catch_warnings(record=True) as record:
             warnings.simplefilter("always")
             scenario = modified(base, changes)
-            try:
-                # only the series the outputs reduce: each is computed exactly as in a
-                # full result, without the energies and the power balance of the rest
-                result = simulate(scenario, series={out.variable for out in outputs.values()})
-            except ValueError:
-                result = simulate(scenario)  # an output of a variable that is not a series
+            # only the series the outputs reduce (the study file's checks made sure they
+            # are series): each computed exactly as in a full result, without the
+            # energies and the power balance of the rest
+            result = simulate(scenario, series={out.variable for out in outputs.values()})
         caught = list(dict.fromkeys(str(w.message) for w in record))
     except ScenarioError as exc:
         return CaseOutcome(
