@@ -226,6 +226,16 @@ class RunRecorder:
         return path
 
 
+def read_result_dataset(source: Path) -> xr.Dataset:
+    """The whole Dataset of a result file, loaded; one-line ValueError if it is not NetCDF."""
+    try:
+        with xr.open_dataset(source, engine="h5netcdf") as ds:
+            return ds.load()
+    except (OSError, ValueError) as exc:
+        reason = str(exc).splitlines()[0] if str(exc) else type(exc).__name__
+        raise ValueError(f"{source}: not a NetCDF result file ({reason})") from None
+
+
 def load_checkpoint(path: str | Path) -> Checkpoint:
     """Read the checkpoint of a partial or incomplete result file.
 
@@ -247,12 +257,7 @@ def load_checkpoint(path: str | Path) -> Checkpoint:
     source = next((p for p in candidates if p.is_file()), None)
     if source is None:
         raise FileNotFoundError(f"{path}: no such result file (nor {candidates[0].name})")
-    try:
-        with xr.open_dataset(source, engine="h5netcdf") as ds:
-            ds = ds.load()
-    except (OSError, ValueError) as exc:
-        reason = str(exc).splitlines()[0] if str(exc) else type(exc).__name__
-        raise ValueError(f"{source}: not a NetCDF result file ({reason})") from None
+    ds = read_result_dataset(source)
     if "scenario" not in ds.attrs or "generalized_coordinates" not in ds:
         raise ValueError(f"{source}: not a varbeam result file (no stored scenario or states)")
     if int(ds.attrs.get("complete", 0)) == 1:

@@ -15,10 +15,9 @@ import warnings
 from pathlib import Path
 
 import numpy as np
-import xarray as xr
 
 from ..formulation.system import AssembledSystem
-from .recorder import partial_path
+from .recorder import partial_path, read_result_dataset
 from .result import SimulationResult
 
 __all__ = ["open_result", "result_label", "states_at", "stored_system"]
@@ -54,12 +53,7 @@ def open_result(path: str | Path) -> SimulationResult:
         if path.name.endswith(".partial") or not partial.is_file():
             raise FileNotFoundError(f"{path}: no such result file")
         source = partial
-    try:
-        with xr.open_dataset(source, engine="h5netcdf") as ds:
-            ds = ds.load()
-    except (OSError, ValueError) as exc:
-        reason = str(exc).splitlines()[0] if str(exc) else type(exc).__name__
-        raise ValueError(f"{source}: not a NetCDF result file ({reason})") from None
+    ds = read_result_dataset(source)
     required = ("generalized_coordinates", "generalized_velocities")
     if "scenario" not in ds.attrs or any(name not in ds for name in required):
         raise ValueError(f"{source}: not a varbeam result file (no stored scenario or states)")
