@@ -20,6 +20,7 @@ from collections.abc import Callable, Sequence
 from pathlib import Path
 
 from . import (
+    adaptive,
     compilation,
     peer,
     scaling,
@@ -48,6 +49,7 @@ CASES: dict[str, Callable[[Context], None]] = {
     scaling.CASE: scaling.run,
     stiffening.CASE: stiffening.run,
     tolerance.CASE: tolerance.run,
+    adaptive.CASE: adaptive.run,
     work_precision.CASE: work_precision.run,
     startup.CASE: startup.run,
     peer.CASE: peer.run,

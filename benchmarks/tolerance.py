@@ -1,5 +1,6 @@
-"""Case ``tolerance``: ``solver.tolerance`` and adaptive steps against the cheapest
-fixed settings, for the seed cases and the horizontal release (paid out, retracted).
+"""Case ``tolerance``: ``solver.tolerance`` against the cheapest fixed settings, for the
+seed cases and the horizontal release (paid out, retracted). Adaptive steps, which
+choose the step but not the mesh, have their own case (:mod:`benchmarks.adaptive`).
 
 Error measure (the tolerance's own): max over the run of the tip position error and
 of the theta error times L_max, against a converged reference, the full model with
@@ -13,14 +14,12 @@ For each tolerance:
 
 * :func:`varbeam.accuracy.simulate_to_tolerance`: wall time of the whole call (pilot,
   companions, sized runs), the estimate it reports and the error achieved;
-* adaptive generalized-alpha (``rtol = atol = tol``, n = 5 and n = 10, the better);
 * the cheapest fixed settings reaching the same error, searched over
   h = 4e-3 s / 2^k (k = 0..7) and n = 5, 10, 20, 40 in the same run. Every run is
   timed as one whole :func:`varbeam.simulate` call, like the tolerance run.
 
 Targets (issue 13): the tolerance run within 2x of the cheapest fixed settings' time
-and the achieved error within the tolerance on every case; adaptive no more than
-the cheapest fixed.
+and the achieved error within the tolerance on every case.
 """
 
 from __future__ import annotations
@@ -151,64 +150,13 @@ def run(ctx: Context) -> None:
                     2.0,
                     "x",
                 )
-            # adaptive steps at the same tolerance (the better of two meshes)
-            adaptive = []
-            for n in (5, 10):
-                res, a_wall = _timed(
-                    modified(
-                        sc,
-                        {
-                            "mesh.elements": n,
-                            "solver.adaptive": True,
-                            "solver.rtol": tol,
-                            "solver.atol": tol,
-                        },
-                    )
-                )
-                stats = res.dataset.attrs
-                rejected = stats["rejected_steps"] / max(
-                    stats["steps"] + stats["rejected_steps"], 1
-                )
-                adaptive.append((_error(res, reference, longest), a_wall, n, rejected, res))
-            a_err, a_wall, a_n, rejected, _ = min(adaptive, key=lambda x: (x[0] > tol, x[1]))
-            best = cheapest(a_err)
-            a_ratio = a_wall / best[0] if best else None
-            ctx.add(
-                CASE,
-                label,
-                "full",
-                a_n,
-                a_wall,
-                None,
-                a_err,
-                part="adaptive",
-                tolerance_m=tol,
-                rejected_share=rejected,
-                cheapest_fixed_wall_s=None if best is None else best[0],
-            )
-            rows.append(
-                (
-                    label,
-                    f"{tol:g}",
-                    "adaptive",
-                    f"n {a_n}, {rejected:.0%} rejected",
-                    "-",
-                    fmt_m(a_err),
-                    fmt_s(a_wall),
-                    "-" if best is None else f"h {best[2]:.3g}, n {best[3]}",
-                    "-" if best is None else fmt_s(best[0]),
-                    "-" if a_ratio is None else f"{a_ratio:.1f}",
-                )
-            )
-            if judged and a_ratio is not None:
-                ctx.target(f"adaptive: {label}, {tol:g} m cost / cheapest fixed", a_ratio, 1.0, "x")
     print_table(
         "tolerance: the converged references and the bound on their own error",
         ("case", "reference", "error bound"),
         ref_rows,
     )
     print_table(
-        "tolerance: solver.tolerance (all runs) and adaptive steps against the cheapest fixed "
+        "tolerance: solver.tolerance (all runs) against the cheapest fixed "
         "settings reaching the same error (error = max(tip position, theta x L_max); whole "
         "simulate() calls timed)",
         (

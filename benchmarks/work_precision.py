@@ -6,8 +6,9 @@ at a fixed step of 5e-5 s; its convergence is checked against the same mesh at
 twice the step and against half the mesh at the same step (both differences are
 reported: they bound the reference's own error from above).
 
-Families: generalized-alpha with fixed steps and adaptive (rtol = atol, in m and
-rad), for the full model with n = 5 and n = 10 and the reduced models with 1, 2
+Families: generalized-alpha with fixed steps and adaptive (rtol = atol = r: the
+accumulated output error held to r (1 + L) m; :mod:`benchmarks.adaptive` sets the
+adaptive runs against a fixed-step search on their own mesh), for the full model with n = 5 and n = 10 and the reduced models with 1, 2
 and 4 bending modes (on n = 5); Radau (minimal coordinates, SciPy) for two
 tolerances on full n = 5 and cms-2-0. Also the error of the defaults (the
 built-in scenarios as shipped, target < 1 mm) and the discretisation error of

@@ -345,6 +345,23 @@ def averaging_times(scenario: Scenario, t_end: float) -> np.ndarray:
     return times[keep]
 
 
+def holding_time(system: AssembledSystem, t_end: float) -> float:
+    """How long the adaptive controller holds a peak of its error ratio (s): one period
+    of the slowest motion (the pendulum, or without one the first elastic mode) at its
+    fastest in the run, at most the run.
+
+    The local error of that motion passes through zero twice a period while its phase
+    keeps drifting; holding the peaks over a period keeps the steps from lengthening
+    at those zeros.
+    """
+    shortest, longest = run_length_range(system.model, t_end)
+    (w_p, _), (w_e, _) = step_limits(system, shortest, longest)
+    slowest = w_p if w_p > 0.0 else w_e
+    if not (np.isfinite(slowest) and slowest > 0.0):
+        return t_end
+    return min(t_end, 2.0 * np.pi / slowest)
+
+
 def make_stepper(system: AssembledSystem, scenario: Scenario, t_end: float) -> Stepper:
     """The time integrator the scenario's [solver] section asks for."""
     s = scenario.solver
@@ -362,6 +379,8 @@ def make_stepper(system: AssembledSystem, scenario: Scenario, t_end: float) -> S
         atol=s.atol,
         max_step=s.max_step,
         newton_tol=s.newton_tol,
+        span=t_end,
+        holding_time=holding_time(system, t_end) if s.adaptive else None,
     )
     return GeneralizedAlpha(system, 0.0, q0, v0, options)
 

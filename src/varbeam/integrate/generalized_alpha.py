@@ -19,10 +19,19 @@ tangents and scaled as in Bottasso, Bauchau and Cardona (2007): the dynamic rows
 are divided by beta' and the multipliers solved for in the same units, which keeps
 its condition number independent of h.
 
-Adaptive steps use the local error estimate of the Newmark update,
-err = (beta - 1/6) h^2 (qddot_{n+1} - qddot_n), which is O(h^3) per step; on a step
-size change the pseudo-acceleration is shifted by (alpha_m - alpha_f)(h_new - h) times
-the estimated jerk, so that abar keeps approximating qddot(t + (alpha_m - alpha_f) h).
+Adaptive steps control the error of the outputs, not of every coordinate. The local
+error of the coordinates is c h^3 d3q/dt3 with c = beta - gamma/2 + 1/12
+(:func:`local_error_constant`), the third derivative taken from the third divided
+difference of the last four positions (:func:`_coordinate_error`); it is mapped to the
+tip position and to L theta (:func:`_output_error`), so the modes that barely move the
+tip and the root tangent do not set the step. Each step may spend the share
+(atol + rtol L) h / span of the tolerance, scaled by 0.8 c / C_p
+(:func:`accumulation_share`) so that the phase drift the errors add up to over the run
+stays within the tolerance, and the ratio is held at its envelope over one period of
+the slowest motion (:func:`_held_ratio`), so the steps do not lengthen where an
+oscillation's local error passes through zero. On a step size change the
+pseudo-acceleration is shifted by (alpha_m - alpha_f)(h_new - h) times the estimated
+jerk, so that abar keeps approximating qddot(t + (alpha_m - alpha_f) h).
 
 The whole state of the method is one :class:`AlphaState` (a checkpoint is that
 structure); the steps, the Newton iterations, the halvings after Newton failures,
@@ -38,7 +47,7 @@ from typing import NamedTuple
 
 import numpy as np
 
-from ..formulation.components.base import TD_SUPPORT, Workspace
+from ..formulation.components.base import TD_L, TD_SUPPORT, Workspace
 from ..formulation.linalg import SOLVE_OK, SOLVE_SINGULAR
 from ..formulation.system import (
     LENGTH_UNDEFINED,
@@ -70,11 +79,26 @@ ROUND_OFF_FLOOR = 100.0
 _OK, _BUFFER_FULL, _NEWTON_FAILED, _NOTHING_LEFT, _NONFINITE = 0, 1, 2, 3, 4
 _LENGTH_UNDEFINED, _SUPPORT_UNDEFINED = 5, 6
 # AlphaState.clock slots
-_T, _H, _LAST_H, _T_PREVIOUS, _SMALLEST, _LARGEST = range(6)
+_T, _H, _LAST_H, _T_PREVIOUS, _SMALLEST, _LARGEST, _LAST_RATIO, _BACK_H = range(8)
+_CLOCK_SLOTS = 8
 # AlphaState.counts slots
 _HAS_LAST_H, _STEPS, _REJECTED, _NEWTON_IT, _NEWTON_FAIL, _FACTOR, _RESIDUALS, _JACOBIANS = range(8)
 # fopts slots
-_AM, _AF, _GAMMA, _BETA, _RTOL, _ATOL, _MIN_STEP, _MAX_STEP, _NEWTON_TOL = range(9)
+(
+    _AM,
+    _AF,
+    _GAMMA,
+    _BETA,
+    _RTOL,
+    _ATOL,
+    _MIN_STEP,
+    _MAX_STEP,
+    _NEWTON_TOL,
+    _SPAN,
+    _ERR_C,
+    _SHARE,
+    _HOLDING,
+) = range(13)
 # iopts slots
 _ADAPTIVE, _MAX_NEWTON, _MAX_HALVINGS = range(3)
 # info slots (why the loop stopped)
@@ -103,10 +127,17 @@ class GeneralizedAlphaOptions:
     rho_inf : float
         Spectral radius at infinite frequency, in [0, 1] (1: no numerical damping).
     adaptive : bool
-        Control the step by the local error estimate.
+        Control the step by the error of the outputs (tip position, L theta).
     rtol, atol : float
-        Relative and absolute local error tolerances of the adaptive mode
-        (atol in m or rad).
+        Tolerance of the adaptive mode on the accumulated error of the tip position
+        and of L theta over ``span``: atol + rtol L(t) (atol in m, rtol relative to
+        the current length).
+    span : float
+        The interval the adaptive mode's tolerance is spent over (s): each step may
+        make a local error of (atol + rtol L) h / span.
+    holding_time : float, optional
+        How long the adaptive mode holds a peak of its error ratio (s); None: span / 5.
+        :func:`varbeam.simulation.holding_time` gives one period of the slowest motion.
     min_step, max_step : float
         Bounds of the step (s).
     newton_tol : float
@@ -128,6 +159,73 @@ class GeneralizedAlphaOptions:
     newton_tol: float = 1e-10
     max_newton: int = 12
     max_halvings: int = 12
+    span: float = 1.0
+    holding_time: float | None = None
+
+    def __post_init__(self) -> None:
+        if not self.span > 0.0:
+            raise ValueError(f"span must be > 0 s, got {self.span}")
+
+
+def local_error_constant(beta: float, gamma: float) -> float:
+    """c in the scheme's local position error c h^3 dqddot/dt, estimated as
+    c h^2 (qddot_{n+1} - qddot_n).
+
+    With abar_n = qddot(t_n + (1/2 - gamma) h) + O(h^2), Taylor expansion of the
+    position update gives c = beta - gamma / 2 + 1/12 (1/12 for the trapezoidal
+    rule, rho_inf = 1; the velocity update has no h^3 term for any rho_inf).
+    """
+    return beta - 0.5 * gamma + 1.0 / 12.0
+
+
+def period_error_constant(rho_inf: float) -> float:
+    """C_p in the scheme's relative period error T_h / T - 1 = C_p (omega h)^2 + O(h^4).
+
+    From the eigenvalues of the one-step amplification matrix of the undamped
+    oscillator at omega h = 0.01 (the O(h^4) remainder is 1e-6 relative there).
+    """
+    alpha_m, alpha_f, gamma, beta = generalized_alpha_parameters(rho_inf)
+    h = 1e-2  # omega = 1
+    # unknowns (q, v, qddot, abar) at n+1 from those at n; qddot = -q
+    lhs = np.array(
+        [
+            [1.0, 0.0, 0.0, -h * h * beta],
+            [0.0, 1.0, 0.0, -h * gamma],
+            [1.0, 0.0, 1.0, 0.0],
+            [0.0, 0.0, -(1.0 - alpha_f), 1.0 - alpha_m],
+        ]
+    )
+    rhs = np.array(
+        [
+            [1.0, h, 0.0, h * h * (0.5 - beta)],
+            [0.0, 1.0, 0.0, h * (1.0 - gamma)],
+            [0.0, 0.0, 0.0, 0.0],
+            [0.0, 0.0, alpha_f, -alpha_m],
+        ]
+    )
+    eigenvalues = np.linalg.eigvals(np.linalg.solve(lhs, rhs))
+    principal = eigenvalues[np.argmax(np.abs(eigenvalues.imag))]
+    omega_h = abs(np.angle(principal)) / h
+    return (1.0 / omega_h - 1.0) / h**2
+
+
+#: The share is taken at 0.8 of c / C_p: where the motion is pumped (a pendulum being
+#: retracted) an early error grows with the motion, and the rigid retracted pendulum
+#: then accumulated 1.05 times its tolerance at the full share.
+TOLERANCE_SAFETY = 0.8
+
+
+def accumulation_share(rho_inf: float) -> float:
+    """The share of the tolerance per unit step that keeps the accumulated error at the
+    tolerance, c / C_p.
+
+    An oscillation of amplitude A and frequency omega drifts in phase by
+    C_p omega^3 h^2 t, so its error reaches A C_p omega^3 h^2 t at its peaks, while the
+    envelope of its local estimates, c h^3 omega^3 A a step, adds up to c omega^3 h^2 t A.
+    Within 2 % of 1 for rho_inf >= 0.8 (0.996 at the default 0.9).
+    """
+    _, _, gamma, beta = generalized_alpha_parameters(rho_inf)
+    return local_error_constant(beta, gamma) / period_error_constant(rho_inf)
 
 
 class AlphaState(NamedTuple):
@@ -135,9 +233,10 @@ class AlphaState(NamedTuple):
 
     Attributes
     ----------
-    clock : ndarray, shape (6,)
+    clock : ndarray, shape (8,)
         t (s), the next step h (s), the last step (s), the start of the last step
-        (s), the smallest and the largest step taken (s).
+        (s), the smallest and the largest step taken (s), the error ratio of the
+        last accepted adaptive step, the step before the last (s).
     counts : ndarray of int, shape (8,)
         has-a-last-step flag, steps, rejected steps, Newton iterations, Newton
         failures, factorizations, residual and Jacobian evaluations.
@@ -146,6 +245,9 @@ class AlphaState(NamedTuple):
         and the jerk estimate of the last step.
     q_prev, v_prev, a_prev, lam_prev : ndarray
         The state at the start of the last step (for interpolation).
+    q_back : ndarray
+        The coordinates at the start of the step before the last (for the adaptive
+        mode's error estimate).
     """
 
     clock: np.ndarray
@@ -160,6 +262,7 @@ class AlphaState(NamedTuple):
     v_prev: np.ndarray
     a_prev: np.ndarray
     lam_prev: np.ndarray
+    q_back: np.ndarray
 
 
 # --------------------------------------------------------------------------
@@ -292,18 +395,87 @@ def _attempt(
 
 
 @kernel(inline=True)
-def _error_norm(cs: CompiledSystem, fo: np.ndarray, h: float, st: AlphaState, a1: np.ndarray):
-    """RMS of the scaled local error estimate over the free coordinates."""
+def _coordinate_error(
+    fo: np.ndarray, st: AlphaState, h: float, q1: np.ndarray, a1: np.ndarray, i: int
+) -> float:
+    """Local error estimate of coordinate i for the step h just attempted (m or rad).
+
+    c h^3 d3q/dt3, the third derivative from the third divided difference of the
+    positions q_{n+1}, q_n, q_{n-1}, q_{n-2} (d3q/dt3 = 6 q[t_{n+1}, ..., t_{n-2}]).
+    Positions, not accelerations: with a prescribed coordinate the index-3 scheme's
+    accelerations carry a transient that every step change restarts and that grows as
+    h shrinks, and the free accelerations inherit it through the mass coupling; and the
+    third difference of a mode the scheme damps is bounded by its amplitude instead of
+    growing as (omega h)^2. For the first two steps, c h^2 (qddot_{n+1} - qddot_n).
+    """
+    c = fo[_ERR_C]
+    if st.counts[_STEPS] < 2:
+        return c * h * h * (a1[i] - st.a[i])
+    h1 = st.clock[_LAST_H]
+    h2 = st.clock[_BACK_H]
+    d0 = (q1[i] - st.q[i]) / h
+    d1 = (st.q[i] - st.q_prev[i]) / h1
+    d2 = (st.q_prev[i] - st.q_back[i]) / h2
+    dd0 = (d0 - d1) / (h + h1)
+    dd1 = (d1 - d2) / (h1 + h2)
+    third = 6.0 * (dd0 - dd1) / (h + h1 + h2)
+    return c * h * h * h * third
+
+
+@kernel(inline=True)
+def _output_error(
+    cs: CompiledSystem,
+    fo: np.ndarray,
+    h: float,
+    st: AlphaState,
+    q1: np.ndarray,
+    a1: np.ndarray,
+    td: np.ndarray,
+) -> float:
+    """Local error estimate of the outputs (m): the larger of the tip position's and
+    L times theta's, for the step just attempted (td holds its end time's data).
+
+    The coordinates' local error is c h^3 d3q/dt3 (:func:`_coordinate_error`); it is
+    mapped to the tip through the tip's position
+    R + A(theta) T e~, linearised: A^T dR + (J ubar_t) dtheta + T_e de. Prescribed
+    coordinates are exact and carry no error.
+    """
+    tp = cs.components.tip_mass.point
     free = cs.free
-    if free.size == 0:
-        return 0.0
-    k = (fo[_BETA] - 1.0 / 6.0) * h * h
-    acc = 0.0
+    dR0 = 0.0
+    dR1 = 0.0
+    dth = 0.0
     for jj in range(free.size):
         i = free[jj]
-        ratio = k * (a1[i] - st.a[i]) / (fo[_ATOL] + fo[_RTOL] * abs(st.q[i]))
-        acc += ratio * ratio
-    return math.sqrt(acc / free.size)
+        if i == tp.ir:
+            dR0 = _coordinate_error(fo, st, h, q1, a1, i)
+        elif i == tp.ir + 1:
+            dR1 = _coordinate_error(fo, st, h, q1, a1, i)
+        elif i == tp.ith:
+            dth = _coordinate_error(fo, st, h, q1, a1, i)
+    L = td[TD_L]
+    th = q1[tp.ith]
+    c = math.cos(th)
+    s = math.sin(th)
+    T = tp.row
+    ut0 = T[0, 0] * L
+    ut1 = T[1, 0] * L
+    du0 = c * dR0 + s * dR1
+    du1 = -s * dR0 + c * dR1
+    e0 = tp.e0
+    for jj in range(tp.index.size):
+        j = tp.index[jj]
+        e = q1[e0 + j]
+        de = _coordinate_error(fo, st, h, q1, a1, e0 + j)
+        ut0 += T[0, 1 + j] * e
+        ut1 += T[1, 1 + j] * e
+        du0 += T[0, 1 + j] * de
+        du1 += T[1, 1 + j] * de
+    du0 -= ut1 * dth
+    du1 += ut0 * dth
+    tip = math.sqrt(du0 * du0 + du1 * du1)
+    angle = L * abs(dth)
+    return tip if tip > angle else angle
 
 
 @kernel(inline=True)
@@ -341,6 +513,46 @@ def _interpolate(st: AlphaState, ts: float, out: np.ndarray) -> None:
         out[2 * nq + i] = (1 - s) * a0[i] + s * a[i]
     for l in range(nc):
         out[3 * nq + l] = (1 - s) * l0[l] + s * lam[l]
+
+
+#: The error ratio of a step grows like h^2 (a local error O(h^3) against an
+#: allowance proportional to h).
+_ORDER = 2.0
+_SAFETY = 0.9
+#: Step changes smaller than this are not made (each change costs the shift of the
+#: pseudo-acceleration, and jitter in h is what makes a controller reject steps).
+_DEADBAND = 1.2
+
+
+@kernel(inline=True)
+def _held_ratio(fo: np.ndarray, clock: np.ndarray, h: float, ratio: float) -> float:
+    """The error ratio's envelope: its running maximum, released e-fold over the
+    holding time.
+
+    The local estimate of an oscillation passes through zero twice a period, while its
+    phase drifts at a steady rate set by the peaks; controlling the instantaneous ratio
+    would take long steps at those zeros, which cost accuracy. With several modes the
+    envelope also catches the moments their estimates add up, as their errors do. The
+    previous value is carried to this step's size with ratio ~ h^2.
+    """
+    previous = clock[_LAST_RATIO]
+    last_h = clock[_LAST_H]
+    if previous <= 0.0 or last_h <= 0.0:
+        return ratio
+    scale = h / last_h
+    held = previous * scale * scale * math.exp(-h / fo[_HOLDING])
+    return held if held > ratio else ratio
+
+
+@kernel(inline=True)
+def _next_step_factor(ratio: float) -> float:
+    """The next step over this one after an accepted step of (held) ratio ``ratio``."""
+    if ratio <= 0.0:
+        return 2.0
+    factor = _py_min(2.0, _py_max(0.2, _SAFETY * ratio ** (-1.0 / _ORDER)))
+    if 1.0 <= factor <= _DEADBAND:
+        return 1.0
+    return factor
 
 
 @kernel(inline=True)
@@ -391,19 +603,25 @@ def _step(
             h *= 0.5
             continue
         if adaptive:
-            err = _error_norm(cs, fo, h, st, a1)
-            factor = 0.9 * err ** (-1.0 / 3.0) if err > 0.0 else 5.0
-            factor = _py_min(5.0, _py_max(0.2, factor))
-            if err > 1.0 and h > min_step:
+            # error per unit step: each step may spend its share h / span of the
+            # run's tolerance, so that the errors add up to about the tolerance
+            err = _output_error(cs, fo, h, st, q1, a1, ws.td)
+            allowed = fo[_SHARE] * (fo[_ATOL] + fo[_RTOL] * ws.td[TD_L]) * h / fo[_SPAN]
+            ratio = err / allowed
+            held = _held_ratio(fo, clock, h, ratio)
+            if held > 1.0 and h > min_step:
                 counts[_REJECTED] += 1
-                h = _py_max(h * factor, min_step)
+                h = _py_max(h * _py_max(0.2, _SAFETY / math.sqrt(held)), min_step)
                 continue
-            clock[_H] = _py_min(_py_max(h * factor, min_step), max_step)
+            clock[_H] = _py_min(_py_max(h * _next_step_factor(held), min_step), max_step)
+            clock[_LAST_RATIO] = held
         # accept (abar_s is the shifted abar for this h)
         for i in range(nq):
             abar1[i] = ((1.0 - af) * a1[i] + af * st.a[i] - am * abar_s[i]) / (1.0 - am)
         clock[_T_PREVIOUS] = t
+        clock[_BACK_H] = clock[_LAST_H]
         for i in range(nq):
+            st.q_back[i] = st.q_prev[i]
             st.q_prev[i] = st.q[i]
             st.v_prev[i] = st.v[i]
             st.a_prev[i] = st.a[i]
@@ -531,7 +749,7 @@ class GeneralizedAlpha(Stepper):
         lam = self._ws.sol[nq:].copy()
         h = min(o.step, o.max_step) if o.adaptive else o.step
         self.state = AlphaState(
-            clock=np.array([t0, h, 0.0, t0, math.inf, 0.0]),
+            clock=np.array([t0, h, 0.0, t0, math.inf, 0.0, 0.0, 0.0]),
             counts=np.array([0, 0, 0, 0, 0, 0, 1, 1], dtype=np.int64),
             q=q,
             v=v,
@@ -543,6 +761,7 @@ class GeneralizedAlpha(Stepper):
             v_prev=v.copy(),
             a_prev=a.copy(),
             lam_prev=lam.copy(),
+            q_back=q.copy(),
         )
         self._fopts = np.array(
             [
@@ -555,6 +774,10 @@ class GeneralizedAlpha(Stepper):
                 o.min_step,
                 o.max_step,
                 o.newton_tol,
+                o.span,
+                local_error_constant(self.beta, self.gamma),
+                TOLERANCE_SAFETY * accumulation_share(o.rho_inf),
+                o.holding_time if o.holding_time is not None else o.span / 5.0,
             ],
             dtype=float,
         )
@@ -611,9 +834,14 @@ class GeneralizedAlpha(Stepper):
     def load_state_dict(self, state: dict[str, np.ndarray]) -> None:
         """Restore a state saved by :meth:`state_dict`."""
         fields = {}
+        if "q_back" not in state:  # a checkpoint from before the output error control
+            state = {**state, "q_back": state["q_prev"]}
         for name in AlphaState._fields:
             dtype = np.int64 if name == "counts" else float
             fields[name] = np.array(state[name], dtype=dtype)
+        missing = _CLOCK_SLOTS - fields["clock"].size
+        if missing > 0:
+            fields["clock"] = np.concatenate([fields["clock"], np.zeros(missing)])
         self.state = AlphaState(**fields)
 
     @property

@@ -388,8 +388,17 @@ class SolverSection(Section):
     method: Literal["generalized-alpha", "radau"] = "generalized-alpha"
     rho_inf: float = Field(0.9, ge=0.0, le=1.0, description="spectral radius, 0..1")
     adaptive: bool = False
-    rtol: Positive = Field(1e-4, description="relative tolerance (adaptive, radau)")
-    atol: Positive = Field(1e-6, description="absolute tolerance, m or rad")
+    rtol: float = Field(
+        1e-4,
+        ge=0.0,
+        description="relative tolerance: adaptive generalized-alpha, on the tip position "
+        "and theta x L relative to L (>= 0); radau, per coordinate (> 0)",
+    )
+    atol: Positive = Field(
+        1e-6,
+        description="absolute tolerance: adaptive generalized-alpha, m, on the error the "
+        "run accumulates; radau, m or rad per coordinate",
+    )
     max_step: Positive = Field(0.05, description="largest step, s")
     newton_tol: Positive = Field(1e-10, description="Newton increment tolerance")
     tolerance: Positive | None = Field(
@@ -415,6 +424,8 @@ class SolverSection(Section):
         for name in unused:
             if getattr(self, name) != type(self).model_fields[name].default:
                 raise ValueError(f"solver.{name} is not used {why}")
+        if self.method == "radau" and self.rtol == 0.0:
+            raise ValueError("solver.rtol must be > 0 with method = 'radau'")
         if self.tolerance is not None:
             if self.method != "generalized-alpha" or self.adaptive:
                 raise ValueError(

@@ -1,0 +1,174 @@
+"""Case ``adaptive``: adaptive generalized-alpha against the cheapest fixed step, on the
+same mesh, for tolerances 1e-3 ... 1e-6 m.
+
+The adaptive controller holds the time-step error of the outputs (tip position and
+theta times L) to ``solver.atol`` (m, ``rtol = 0``) over the whole run; the mesh is the
+scenario's (n = 5). So the error measured here is the time step's alone:
+max over the run of |tip position - reference| and |theta - reference| x L_max, with
+the reference the same mesh at a fixed step of 6.25e-7 s. Its own error is bounded by
+Richardson from 1.25e-6 s (the difference over 2^2 - 1); a tolerance is judged only
+where it is at least 3 times that bound.
+
+For each case: the fixed steps 4e-3 s / 2^k (k = 0..11) are run and timed, and for
+each tolerance the adaptive run is set against the cheapest of them that reaches the
+adaptive run's own error (the fair comparison) and the cheapest that reaches the
+tolerance. Where no step of the grid reaches the adaptive run's error, a fixed step
+that does is finer than the finest of the grid and costs more than it: the ratio to
+the finest run's time is then an upper bound (printed as "< r"). Every run is timed
+as one whole :func:`varbeam.simulate` call.
+
+Targets (issue 13): the achieved error within the tolerance; the adaptive run no
+dearer than the cheapest fixed step reaching the same error; fewer than a quarter of
+the steps rejected.
+"""
+
+from __future__ import annotations
+
+import time
+import warnings
+
+from varbeam import modified
+from varbeam.accuracy import _difference
+from varbeam.scenario import load_scenario
+from varbeam.simulation import simulate
+
+from .common import Context, fmt_m, fmt_s, log, print_table
+
+CASE = "adaptive"
+CASES = {
+    "spaghetti": ("spaghetti", {}),
+    "reverse-spaghetti": ("reverse-spaghetti", {}),
+    "horizontal, paid out": ("spaghetti", {"initial.theta": 0.0}),
+    "horizontal, retracted": ("reverse-spaghetti", {"initial.theta": 0.0}),
+}
+TOLERANCES = (1e-3, 1e-4, 1e-5, 1e-6)
+QUICK_TOLERANCES = (1e-3, 1e-4)
+STEPS = tuple(4e-3 / 2**k for k in range(12))
+QUICK_STEPS = tuple(4e-3 / 2**k for k in range(7))
+REFERENCE_STEP = 6.25e-7
+QUICK_REFERENCE_STEP = 1e-5
+SERIES = ("tip_x", "tip_y", "theta")
+
+
+def _error(result, reference, longest: float) -> float:
+    return max(
+        _difference(result, reference, "tip_position"),
+        _difference(result, reference, "theta") * longest,
+    )
+
+
+def _timed(scenario):
+    start = time.perf_counter()
+    result = simulate(scenario, series=SERIES)
+    return result, time.perf_counter() - start
+
+
+def run(ctx: Context) -> None:
+    """Adaptive steps against the fixed-step search, per case and tolerance."""
+    warnings.simplefilter("ignore")
+    rows, ref_rows = [], []
+    h_ref = QUICK_REFERENCE_STEP if ctx.quick else REFERENCE_STEP
+    for label, (base, changes) in CASES.items():
+        sc = modified(load_scenario(base), {**changes, "output.snapshots": []})
+        n = sc.mesh.elements
+        longest = max(sc.beam.length, sc.beam.length + sc.length_profile.rate * sc.solver.t_end)
+        log(f"adaptive: {label}, reference h = {h_ref:g} s on n = {n} and its check")
+        reference, ref_wall = _timed(modified(sc, {"solver.step": h_ref}))
+        check, _ = _timed(modified(sc, {"solver.step": 2 * h_ref}))
+        bound = _error(check, reference, longest) / 3.0
+        ref_rows.append((label, f"n {n}, h {h_ref:g}", fmt_m(bound), fmt_s(ref_wall)))
+        ctx.add(CASE, label, "full", n, ref_wall, None, bound, part="reference")
+        log(f"adaptive: {label}, fixed steps")
+        fixed = []
+        for h in QUICK_STEPS if ctx.quick else STEPS:
+            res, wall = _timed(modified(sc, {"solver.step": h}))
+            fixed.append((wall, _error(res, reference, longest), h))
+            ctx.add(CASE, label, "full", n, wall, None, fixed[-1][1], part="fixed", step_s=h)
+
+        def cheapest(error: float, fixed: list = fixed):
+            reaching = [f for f in fixed if f[1] <= error]
+            return min(reaching) if reaching else None
+
+        for tol in QUICK_TOLERANCES if ctx.quick else TOLERANCES:
+            judged = tol >= 3.0 * bound
+            log(f"adaptive: {label}, {tol:g} m")
+            res, wall = _timed(
+                modified(sc, {"solver.adaptive": True, "solver.rtol": 0.0, "solver.atol": tol})
+            )
+            attrs = res.dataset.attrs
+            steps, rejected = attrs["steps"], attrs["rejected_steps"]
+            share = rejected / max(steps + rejected, 1)
+            achieved = _error(res, reference, longest)
+            same = cheapest(achieved)
+            to_tol = cheapest(tol)
+            bounded = same is None
+            finest = min(fixed, key=lambda f: f[2])
+            ratio = wall / (finest[0] if bounded else same[0])
+            ctx.add(
+                CASE,
+                label,
+                "full",
+                n,
+                wall,
+                None,
+                achieved,
+                part="adaptive",
+                tolerance_m=tol,
+                accepted_steps=steps,
+                rejected_share=share,
+                cheapest_fixed_step_s=None if same is None else same[2],
+                cheapest_fixed_wall_s=None if same is None else same[0],
+                ratio_is_upper_bound=bounded,
+                judged=judged,
+            )
+            rows.append(
+                (
+                    label,
+                    f"{tol:g}",
+                    fmt_m(achieved),
+                    f"{achieved / tol:.2f}",
+                    f"{steps}",
+                    f"{share:.1%}",
+                    fmt_s(wall),
+                    f"finer than h {finest[2]:.3g}"
+                    if bounded
+                    else f"h {same[2]:.3g}: {fmt_s(same[0])}",
+                    f"< {ratio:.2f}" if bounded else f"{ratio:.2f}",
+                    "-" if to_tol is None else f"h {to_tol[2]:.3g}: {fmt_s(to_tol[0])}",
+                    "yes" if judged else "no",
+                )
+            )
+            if judged:
+                ctx.target(f"adaptive: {label}, {tol:g} m achieved", achieved, tol, "m")
+                ctx.target(f"adaptive: {label}, {tol:g} m rejected", share, 0.25, "share")
+                ctx.target(
+                    f"adaptive: {label}, {tol:g} m cost / cheapest fixed at that error"
+                    + (" (upper bound)" if bounded else ""),
+                    ratio,
+                    1.0,
+                    "x",
+                )
+    print_table(
+        "adaptive: the same-mesh references and the bound on their own error",
+        ("case", "reference", "error bound", "wall"),
+        ref_rows,
+    )
+    print_table(
+        "adaptive: generalized-alpha with solver.atol = tol (rtol = 0) against the cheapest "
+        "fixed step on the same mesh (error = max(tip position, theta x L_max); whole "
+        "simulate() calls timed)",
+        (
+            "case",
+            "tol [m]",
+            "achieved",
+            "/ tol",
+            "steps",
+            "rejected",
+            "wall",
+            "cheapest fixed at that error",
+            "ratio",
+            "cheapest fixed within tol",
+            "judged",
+        ),
+        rows,
+    )
