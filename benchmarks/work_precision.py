@@ -8,8 +8,9 @@ reported: they bound the reference's own error from above).
 
 Families: generalized-alpha with fixed steps and adaptive (rtol = atol = r: the
 accumulated output error held to r (1 + L) m; :mod:`benchmarks.adaptive` sets the
-adaptive runs against a fixed-step search on their own mesh), for the full model with n = 5 and n = 10 and the reduced models with 1, 2
-and 4 bending modes (on n = 5); Radau (minimal coordinates, SciPy) for two
+adaptive runs against a fixed-step search on their own mesh), for the full model
+with n = 5 and n = 10 and the reduced models with 1, 2 and 4 bending modes (on
+n = 5); Radau (minimal coordinates, SciPy) for two
 tolerances on full n = 5 and cms-2-0. Also the error of the defaults (the
 built-in scenarios as shipped, target < 1 mm) and the discretisation error of
 n = 5 alone (n = 5 at the reference's step against n = 80).
