@@ -24,43 +24,26 @@ the steps rejected.
 
 from __future__ import annotations
 
-import time
 import warnings
 
 from varbeam import modified
-from varbeam.accuracy import _difference
 from varbeam.scenario import load_scenario
-from varbeam.simulation import simulate
 
 from .common import Context, fmt_m, fmt_s, log, print_table
+from .tolerance import CASES, SERIES, _error, cheapest
+from .tolerance import _timed as _timed_run
 
 CASE = "adaptive"
-CASES = {
-    "spaghetti": ("spaghetti", {}),
-    "reverse-spaghetti": ("reverse-spaghetti", {}),
-    "horizontal, paid out": ("spaghetti", {"initial.theta": 0.0}),
-    "horizontal, retracted": ("reverse-spaghetti", {"initial.theta": 0.0}),
-}
 TOLERANCES = (1e-3, 1e-4, 1e-5, 1e-6)
 QUICK_TOLERANCES = (1e-3, 1e-4)
 STEPS = tuple(4e-3 / 2**k for k in range(12))
 QUICK_STEPS = tuple(4e-3 / 2**k for k in range(7))
 REFERENCE_STEP = 6.25e-7
 QUICK_REFERENCE_STEP = 1e-5
-SERIES = ("tip_x", "tip_y", "theta")
-
-
-def _error(result, reference, longest: float) -> float:
-    return max(
-        _difference(result, reference, "tip_position"),
-        _difference(result, reference, "theta") * longest,
-    )
 
 
 def _timed(scenario):
-    start = time.perf_counter()
-    result = simulate(scenario, series=SERIES)
-    return result, time.perf_counter() - start
+    return _timed_run(scenario, series=SERIES)
 
 
 def run(ctx: Context) -> None:
@@ -85,10 +68,6 @@ def run(ctx: Context) -> None:
             fixed.append((wall, _error(res, reference, longest), h))
             ctx.add(CASE, label, "full", n, wall, None, fixed[-1][1], part="fixed", step_s=h)
 
-        def cheapest(error: float, fixed: list = fixed):
-            reaching = [f for f in fixed if f[1] <= error]
-            return min(reaching) if reaching else None
-
         for tol in QUICK_TOLERANCES if ctx.quick else TOLERANCES:
             judged = tol >= 3.0 * bound
             log(f"adaptive: {label}, {tol:g} m")
@@ -99,8 +78,8 @@ def run(ctx: Context) -> None:
             steps, rejected = attrs["steps"], attrs["rejected_steps"]
             share = rejected / max(steps + rejected, 1)
             achieved = _error(res, reference, longest)
-            same = cheapest(achieved)
-            to_tol = cheapest(tol)
+            same = cheapest(fixed, achieved)
+            to_tol = cheapest(fixed, tol)
             bounded = same is None
             finest = min(fixed, key=lambda f: f[2])
             ratio = wall / (finest[0] if bounded else same[0])

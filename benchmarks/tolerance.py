@@ -54,6 +54,12 @@ QUICK_REFERENCE = (20, 6.25e-5)
 SERIES = ("tip_x", "tip_y", "theta")
 
 
+def cheapest(fixed: list[tuple], error: float) -> tuple | None:
+    """The fastest of the fixed runs ``(wall, error, ...)`` within ``error``, or None."""
+    reaching = [f for f in fixed if f[1] <= error]
+    return min(reaching) if reaching else None
+
+
 def _error(result, reference, longest: float) -> float:
     return max(
         _difference(result, reference, "tip_position"),
@@ -95,10 +101,6 @@ def run(ctx: Context) -> None:
             res, wall = _timed(modified(sc, {"mesh.elements": n, "solver.step": h}))
             fixed.append((wall, _error(res, reference, longest), h, n))
 
-        def cheapest(error: float, fixed: list = fixed):
-            reaching = [f for f in fixed if f[1] <= error]
-            return min(reaching) if reaching else None
-
         for tol in QUICK_TOLERANCES if ctx.quick else TOLERANCES:
             judged = tol >= 3.0 * bound
             log(f"tolerance: {label}, {tol:g} m")
@@ -107,7 +109,7 @@ def run(ctx: Context) -> None:
             wall = time.perf_counter() - start
             achieved = _error(result, reference, longest)
             estimate = report.rounds[-1]["estimate"]
-            best = cheapest(achieved)
+            best = cheapest(fixed, achieved)
             ratio = wall / best[0] if best else None
             last = report.rounds[-1]
             chosen = f"h {last['step']:.3g}, n {last['elements']} ({report.runs} runs)"

@@ -26,17 +26,26 @@ from varbeam.simulation import simulate
 M_PER_L = 2000.0 * math.pi * 0.03**2
 
 
-def one_step_of_sine(rho_inf: float, h: float) -> float:
-    """q1 of one generalized-alpha step of q'' = -q from the exact state of q = sin t at
-    t = 0 (abar_0 exact: qddot at (alpha_m - alpha_f) h), solved by hand."""
-    am, af, _, beta = generalized_alpha_parameters(rho_inf)
-    q0, v0, a0 = 0.0, 1.0, 0.0
-    abar0 = -math.sin((am - af) * h)
-    # a1 = -q1; abar1 = ((1 - af) a1 + af a0 - am abar0) / (1 - am);
-    # q1 = q0 + h v0 + h^2 ((1/2 - beta) abar0 + beta abar1): linear in q1
+def oscillator_step(rho_inf: float, h: float, q, v, a, abar):
+    """One generalized-alpha step of q'' = -q, solved by hand: (q, v, a, abar) at n+1.
+
+    a1 = -q1 and abar1 = ((1 - af) a1 + af a - am abar) / (1 - am) make the position
+    update q1 = q + h v + h^2 ((1/2 - beta) abar + beta abar1) linear in q1."""
+    am, af, gamma, beta = generalized_alpha_parameters(rho_inf)
     k = h * h * beta / (1.0 - am)
-    rest = q0 + h * v0 + h * h * (0.5 - beta) * abar0 + k * (af * a0 - am * abar0)
-    return rest / (1.0 + k * (1.0 - af))
+    rest = q + h * v + h * h * (0.5 - beta) * abar + k * (af * a - am * abar)
+    q1 = rest / (1.0 + k * (1.0 - af))
+    a1 = -q1
+    abar1 = ((1.0 - af) * a1 + af * a - am * abar) / (1.0 - am)
+    v1 = v + h * ((1.0 - gamma) * abar + gamma * abar1)
+    return q1, v1, a1, abar1
+
+
+def one_step_of_sine(rho_inf: float, h: float) -> float:
+    """q1 from the exact state of q = sin t at t = 0 (abar_0 exact: qddot at
+    (alpha_m - alpha_f) h)."""
+    am, af, _, _ = generalized_alpha_parameters(rho_inf)
+    return oscillator_step(rho_inf, h, 0.0, 1.0, 0.0, -math.sin((am - af) * h))[0]
 
 
 @pytest.mark.parametrize("rho_inf", [1.0, 0.9, 0.5, 0.0])
@@ -54,19 +63,14 @@ def test_period_error_constant_against_known_values_and_a_long_run():
     recurrence (q = sin t, omega h = 0.05)."""
     assert period_error_constant(1.0) == pytest.approx(1.0 / 12.0, rel=1e-4)
     rho_inf, h, n = 0.5, 0.05, 20000
-    am, af, gamma, beta = generalized_alpha_parameters(rho_inf)
-    q, v, a, abar = 0.0, 1.0, 0.0, 0.0
+    state = (0.0, 1.0, 0.0, 0.0)
     crossings = []
     for step in range(n):
-        k = h * h * beta / (1.0 - am)
-        rest = q + h * v + h * h * (0.5 - beta) * abar + k * (af * a - am * abar)
-        q1 = rest / (1.0 + k * (1.0 - af))
-        a1 = -q1
-        abar1 = ((1.0 - af) * a1 + af * a - am * abar) / (1.0 - am)
-        v = v + h * ((1.0 - gamma) * abar + gamma * abar1)
+        q = state[0]
+        state = oscillator_step(rho_inf, h, *state)
+        q1 = state[0]
         if q < 0.0 <= q1:  # upward zero crossing, linearly interpolated
             crossings.append(h * (step + q / (q - q1)))
-        q, a, abar = q1, a1, abar1
     period = (crossings[-1] - crossings[0]) / (len(crossings) - 1)
     measured = (period / (2.0 * math.pi) - 1.0) / h**2
     assert measured == pytest.approx(period_error_constant(rho_inf), rel=2e-3)

@@ -170,8 +170,7 @@ class GeneralizedAlphaOptions:
 
 
 def local_error_constant(beta: float, gamma: float) -> float:
-    """c in the scheme's local position error c h^3 dqddot/dt, estimated as
-    c h^2 (qddot_{n+1} - qddot_n).
+    """c in the scheme's local position error c h^3 d3q/dt3.
 
     With abar_n = qddot(t_n + (1/2 - gamma) h) + O(h^2), Taylor expansion of the
     position update gives c = beta - gamma / 2 + 1/12 (1/12 for the trapezoidal
@@ -444,18 +443,18 @@ def _output_error(
     coordinates are exact and carry no error.
     """
     tp = cs.components.tip_mass.point
-    free = cs.free
-    dR0 = 0.0
-    dR1 = 0.0
-    dth = 0.0
-    for jj in range(free.size):
-        i = free[jj]
+    dR0 = _coordinate_error(fo, st, h, q1, a1, tp.ir)
+    dR1 = _coordinate_error(fo, st, h, q1, a1, tp.ir + 1)
+    dth = _coordinate_error(fo, st, h, q1, a1, tp.ith)
+    prescribed = cs.layout.prescribed  # frame coordinates only, at most three
+    for jj in range(prescribed.size):
+        i = prescribed[jj]
         if i == tp.ir:
-            dR0 = _coordinate_error(fo, st, h, q1, a1, i)
+            dR0 = 0.0
         elif i == tp.ir + 1:
-            dR1 = _coordinate_error(fo, st, h, q1, a1, i)
+            dR1 = 0.0
         elif i == tp.ith:
-            dth = _coordinate_error(fo, st, h, q1, a1, i)
+            dth = 0.0
     L = td[TD_L]
     th = q1[tp.ith]
     c = math.cos(th)
