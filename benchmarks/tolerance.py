@@ -4,11 +4,12 @@ choose the step but not the mesh, have their own case (:mod:`benchmarks.adaptive
 
 Error measure (the tolerance's own): max over the run of the tip position error and
 of the theta error times L_max, against a converged reference, the full model with
-n = 80 at h = 1.5625e-5 s (theta, the root tangent's angle, converges in the mesh
-more slowly than the tip: n = 40 is 8e-5 rad off on the retracted pendulum). The
-reference's own error is bounded by its differences from h = 3.125e-5 s (same mesh)
-and from n = 40 (same step); the bound is printed, and a tolerance is only judged
-where it is at least 3 times that bound.
+n = 160 at h = 7.8125e-6 s (theta, the root tangent's angle, converges in the mesh
+more slowly than the tip: n = 40 is 8e-5 rad off on the retracted pendulum; n = 80
+at h = 1.5625e-5 s left bounds of 1.6e-5 to 1.1e-4 m, too close to judge 1e-4 m).
+The reference's own error is bounded by its differences from h = 1.5625e-5 s (same
+mesh) and from n = 80 (same step); the bound is printed, and a tolerance is only
+judged where it is at least 3 times that bound.
 
 For each tolerance:
 
@@ -17,6 +18,13 @@ For each tolerance:
 * the cheapest fixed settings reaching the same error, searched over
   h = 4e-3 s / 2^k (k = 0..7) and n = 5, 10, 20, 40 in the same run. Every run is
   timed as one whole :func:`varbeam.simulate` call, like the tolerance run.
+
+* the cheapest *converged* fixed settings: those a convergence study by hand would
+  pick, the cheapest setting whose error and that of every finer setting of the
+  search (smaller step, more elements) are within the tolerance. The cheapest
+  settings reaching the same error can be a lucky one where the step's and the
+  mesh's errors cancel (on the seed pendulum n = 10 at h = 2.5e-4 s is 8e-5 m off,
+  its neighbours 2.3e-4 to 4.3e-4 m), which no choice made before the run can find.
 
 Targets (issue 13): the tolerance run within 2x of the cheapest fixed settings' time
 and the achieved error within the tolerance on every case.
@@ -48,7 +56,7 @@ STEPS = tuple(4e-3 / 2**k for k in range(8))
 QUICK_STEPS = tuple(4e-3 / 2**k for k in range(4))
 ELEMENTS = (5, 10, 20, 40)
 QUICK_ELEMENTS = (5, 10)
-REFERENCE = (80, 1.5625e-5)
+REFERENCE = (160, 7.8125e-6)
 QUICK_REFERENCE = (20, 6.25e-5)
 #: The series the error measure needs (lean runs for the references and the search).
 SERIES = ("tip_x", "tip_y", "theta")
@@ -58,6 +66,19 @@ def cheapest(fixed: list[tuple], error: float) -> tuple | None:
     """The fastest of the fixed runs ``(wall, error, ...)`` within ``error``, or None."""
     reaching = [f for f in fixed if f[1] <= error]
     return min(reaching) if reaching else None
+
+
+def cheapest_converged(fixed: list[tuple], tol: float) -> tuple | None:
+    """The fastest fixed run ``(wall, error, h, n)`` that a convergence study by hand
+    would pick: it and every finer setting of the search (h' <= h and n' >= n) are
+    within ``tol``. Unlike :func:`cheapest` it cannot land on a setting where the
+    step's and the mesh's errors happen to cancel."""
+    settled = [
+        f
+        for f in fixed
+        if all(g[1] <= tol for g in fixed if g[2] <= f[2] * (1 + 1e-9) and g[3] >= f[3])
+    ]
+    return min(settled) if settled else None
 
 
 def _error(result, reference, longest: float) -> float:
@@ -111,6 +132,8 @@ def run(ctx: Context) -> None:
             estimate = report.rounds[-1]["estimate"]
             best = cheapest(fixed, achieved)
             ratio = wall / best[0] if best else None
+            settled = cheapest_converged(fixed, tol)
+            ratio_settled = wall / settled[0] if settled else None
             last = report.rounds[-1]
             chosen = f"h {last['step']:.3g}, n {last['elements']} ({report.runs} runs)"
             ctx.add(
@@ -129,6 +152,8 @@ def run(ctx: Context) -> None:
                 met=report.met,
                 cheapest_fixed=None if best is None else best[2:],
                 cheapest_fixed_wall_s=None if best is None else best[0],
+                converged_fixed=None if settled is None else settled[2:],
+                converged_fixed_wall_s=None if settled is None else settled[0],
             )
             rows.append(
                 (
@@ -142,6 +167,9 @@ def run(ctx: Context) -> None:
                     "-" if best is None else f"h {best[2]:.3g}, n {best[3]}",
                     "-" if best is None else fmt_s(best[0]),
                     "-" if ratio is None else f"{ratio:.1f}",
+                    "-" if settled is None else f"h {settled[2]:.3g}, n {settled[3]}",
+                    "-" if settled is None else fmt_s(settled[0]),
+                    "-" if ratio_settled is None else f"{ratio_settled:.1f}",
                 )
             )
             if judged:
@@ -170,6 +198,9 @@ def run(ctx: Context) -> None:
             "achieved",
             "wall",
             "cheapest fixed",
+            "its wall",
+            "ratio",
+            "converged fixed",
             "its wall",
             "ratio",
         ),

@@ -7,7 +7,7 @@ ratios estimate / true (time step, mesh, total) of the tip position:
 
     spaghetti        0.87  1.40  1.75    reverse-spaghetti  1.25  1.29  1.41
     horizontal, V>0  0.67  1.34  3.50    horizontal, V<0    1.31  1.16  1.38
-    spaghetti-cms    1.08  1.23  0.84    crane-payload      1.70  1.41  1.49
+    spaghetti-cms    1.08  1.23  0.94    crane-payload      1.70  1.41  1.49
     spin-up          1.00  1.01  1.07
 
 (theta and the tip deflection alike). The one total beyond a factor of 3 is the
@@ -74,13 +74,48 @@ def test_estimates_are_within_a_factor_3_of_the_true_errors(name):
 
 
 @pytest.mark.slow
+@pytest.mark.parametrize("name", ["spaghetti", "horizontal-retracted"])
+def test_estimates_of_adaptive_runs_are_within_a_factor_3(name):
+    """Adaptive steps at atol = 1 mm (n = 5): the time step's estimate (the run at twice
+    the tolerance) against a fixed step of 1e-5 s on the same mesh, the mesh's against
+    that step on 4n, the total against the latter. Measured ratios estimate / true of
+    the tip position and theta: spaghetti time 1.08, 1.18; the retracted horizontal
+    release 0.98, 0.79 (on the four seed and horizontal cases at 1e-3 to 1e-5 m,
+    0.79-2.3)."""
+    sc = modified(case(name), {"solver.adaptive": True, "solver.atol": 1e-3, "solver.rtol": 0.0})
+    main = simulate(sc, error_estimate=True)
+    assert "twice the tolerance" in main.dataset.attrs["error_estimate_companions"]
+    fine = {"solver.adaptive": False, "solver.atol": 1e-6, "solver.rtol": 1e-4}
+    same_mesh = simulate(modified(sc, {**fine, "solver.step": 1e-5}))
+    finer_mesh = simulate(modified(sc, {**fine, "solver.step": 1e-5, "mesh.elements": 20}))
+    for out in ("tip_position", "theta"):
+        time_step, mesh, _, total = main.dataset[f"error_{out}"].values
+        assert main.dataset[f"error_{out}"].attrs["time_order"] == 1.0
+        for estimate, true in (
+            (time_step, _difference(main, same_mesh, out)),
+            (mesh, _difference(same_mesh, finer_mesh, out) * 16.0 / 15.0),
+            (total, _difference(main, finer_mesh, out)),
+        ):
+            assert 1.0 / 3.0 <= estimate / true <= 3.0, (out, estimate, true)
+
+
+#: Step of the converged full run a tolerance is checked against (s), where 1.25e-4 s
+#: is not enough: with the payload the time step's differences stagnate from 6e-4 to
+#: 1.5e-4 s (a stiff cable-payload mode the steps start to resolve).
+REFERENCE_STEP = {"crane-payload": 2.5e-5}
+
+
+@pytest.mark.slow
 @pytest.mark.parametrize(
-    "name", ["spaghetti", "reverse-spaghetti", "horizontal-paid-out", "spaghetti-cms"]
+    "name",
+    ["spaghetti", "reverse-spaghetti", "horizontal-paid-out", "spaghetti-cms", "crane-payload"],
 )
 def test_a_tolerance_is_met(name):
     """1 mm on the tip position (theta to 1 mm / L_max): the achieved error against a
-    converged full run (n = 40, h = 1.25e-4 s; its own error is below 2e-5 m) is below
-    it. The reduced model's tolerance also chooses its modes."""
+    converged full run (n = 40, h = 1.25e-4 s, 2.5e-5 s with the payload; its own
+    error is below 2e-5 m) is below it. The reduced model's tolerance also chooses its
+    modes; the payload needs five sized runs (the last of them measured 1.2e-5 m
+    off, estimated 3.4e-5 m)."""
     tol = 1e-3
     sc = modified(case(name), {"solver.tolerance": tol})
     result, report = simulate_to_tolerance(sc)
@@ -91,13 +126,34 @@ def test_a_tolerance_is_met(name):
     reference = simulate(
         modified(
             case(name),
-            {"mesh.elements": 40, "solver.step": 1.25e-4, "reduction.method": "none"},
+            {
+                "mesh.elements": 40,
+                "solver.step": REFERENCE_STEP.get(name, 1.25e-4),
+                "reduction.method": "none",
+            },
         )
     )
     achieved = _difference(result, reference, "tip_position")
     assert achieved < tol
     # the estimate is not an under-estimate by more than a factor 3
     assert result.dataset["error_tip_position"].values[3] >= achieved / 3.0
+
+
+def test_the_modes_estimate_includes_the_axial_truncation():
+    """A reduced model without axial modes: once a few bending modes are kept, most of
+    its error against the full model is the axial truncation (spaghetti-cms, 6
+    elements, 4 bending modes, h = 3e-4 s: 2.44e-4 m; a fifth bending mode alone changes
+    the run by 1.0e-5 m). The modes companion adds a bending and an axial mode:
+    measured 2.49e-4 m."""
+    sc = modified(
+        case("spaghetti-cms"),
+        {"mesh.elements": 6, "reduction.bending_modes": 4, "solver.step": 3e-4},
+    )
+    main = simulate(sc, error_estimate=True)
+    full = simulate(modified(sc, {"reduction.method": "none"}))
+    estimate = main.dataset["error_tip_position"].sel(error_source="modes").item()
+    true = _difference(main, full, "tip_position")
+    assert 1.0 / 3.0 <= estimate / true <= 3.0, (estimate, true)
 
 
 def test_tolerance_refusals():
@@ -119,8 +175,9 @@ def test_tolerance_refusals():
             parse_scenario(text + extra, "t")
     with pytest.raises(ScenarioError, match=r"chooses mesh\.elements"):
         parse_scenario(text + "[mesh]\nelements = 8\n", "t")
-    with pytest.raises(ScenarioError, match="fixed generalized-alpha steps"):
-        simulate(modified(case("spaghetti"), {"solver.adaptive": True}), error_estimate=True)
+    radau = {"solver.method": "radau", "solver.step": 1e-3}
+    with pytest.raises(ScenarioError, match="need generalized-alpha steps"):
+        simulate(modified(case("spaghetti"), radau), error_estimate=True)
 
 
 def test_an_interrupted_run_stops_a_sequence_of_runs():
@@ -133,3 +190,81 @@ def test_an_interrupted_run_stops_a_sequence_of_runs():
     result.dataset.attrs["stop_reason"] = "interrupted at t = 0.02 s"
     with pytest.raises(KeyboardInterrupt):
         _not_interrupted(result)
+
+
+def _synthetic(t, error_h, mesh_error=0.0):
+    """A result whose outputs are sin t plus the given error series (m, rad)."""
+    import numpy as np
+    import xarray as xr
+
+    from varbeam.accuracy import COMPANION_SERIES
+
+    y = np.sin(t) + error_h + mesh_error
+    data = {name: ("time", y.copy()) for name in COMPANION_SERIES}
+    data["tip_y"] = ("time", np.zeros_like(t))
+    data["pin_force_y"] = ("time", np.zeros_like(t))
+    return type("Synthetic", (), {"dataset": xr.Dataset(data, coords={"time": t})})()
+
+
+def test_sized_estimates_measure_the_order_at_the_runs_own_step():
+    """y_h = y + C h^p g(t) (+ a mesh error m(t) n^-2): with runs at h, 2h and 4h the
+    order p is found and Richardson returns C h^p g exactly; the mesh pair at 2h gives
+    m n^-2 back, with a coarser (n / 2) or a finer (2 n) partner. Without the 4h run
+    the given (wrong) order is used, and the estimate is off by
+    (2^p - 1) / (2^p_given - 1)."""
+    import numpy as np
+
+    from varbeam.accuracy import ESTIMATED, _sized_estimates
+
+    t = np.linspace(0.0, 5.0, 501)
+    g, m = np.cos(3.0 * t), 0.3 * np.sin(2.0 * t)
+    h, p, c, n = 1e-4, 1.6, 40.0, 20
+    e_h = c * h**p * g
+
+    def run(step, elements):
+        return _synthetic(t, c * step**p * g, m / elements**2)
+
+    final, step2, step4 = run(h, n), run(2 * h, n), run(4 * h, n)
+    mesh_partner = run(2 * h, n // 2)
+    pilot_errors = {
+        name: {"order": 1.0, "mesh": np.zeros_like(t), "mesh_order": 2.0} for name in ESTIMATED
+    }
+    estimates, series = _sized_estimates(
+        final,
+        step2,
+        2.0,
+        pilot_errors,
+        mesh_partner,
+        (n, n // 2),
+        step_partner_coarser=step4,
+        mesh_reference=step2,
+    )
+    theta = {e.output: e for e in estimates}["theta"]
+    assert theta.time_order == pytest.approx(p, rel=1e-9)
+    assert theta.time_step == pytest.approx(np.max(np.abs(e_h)), rel=1e-9)
+    assert theta.mesh == pytest.approx(np.max(np.abs(m)) / n**2, rel=1e-9)
+    np.testing.assert_allclose(series["theta"]["time"], e_h, atol=1e-15)
+    without, _ = _sized_estimates(
+        final, step2, 2.0, pilot_errors, mesh_partner, (n, n // 2), mesh_reference=step2
+    )
+    off = {e.output: e for e in without}["theta"].time_step / theta.time_step
+    assert off == pytest.approx((2.0**p - 1.0) / (2.0**1.0 - 1.0), rel=1e-9)
+    # a finer mesh partner (2n) gives the same mesh error back
+    finer, _ = _sized_estimates(
+        final, step2, 2.0, pilot_errors, run(2 * h, 2 * n), (n, 2 * n), mesh_reference=step2
+    )
+    mesh = {e.output: e for e in finer}["theta"].mesh
+    assert mesh == pytest.approx(np.max(np.abs(m)) / n**2, rel=1e-9)
+
+
+def test_a_tolerance_does_not_rely_on_cancelling_sources():
+    """Accepted only if the sources' estimates add up to within the tolerance."""
+    from varbeam.accuracy import _within
+
+    assert _within({"time_step": 6e-5, "mesh": 4e-5, "modes": 0.0, "total": 9e-5}, 1e-4)
+    # the signed total is within it, but the parts add up beyond it
+    assert not _within({"time_step": 9.3e-5, "mesh": 7.1e-5, "modes": 0.0, "total": 6.9e-5}, 1e-4)
+    assert not _within({"time_step": 1.5e-4, "mesh": 1e-4, "modes": 0.0, "total": 9e-5}, 1e-4)
+    assert not _within(
+        {"time_step": 1e-5, "mesh": 1e-5, "modes": float("inf"), "total": 2e-5}, 1e-4
+    )

@@ -11,16 +11,19 @@ runs of the same scenario that change that one setting (varbeam runs are cheap):
   it damps by design converges only once the step resolves them, and there the
   differences stagnate (on the seed pendulum theta changes by 7e-4 rad at every
   halving from 4e-3 s to 2.5e-4 s); clipping at p = 1 makes the estimate the whole
-  difference d1 then, which the tests show to be honest;
+  difference d1 then, which the tests show to be honest. Adaptive steps: one
+  companion at twice the tolerances (atol, rtol), estimate y_2tol - y_tol (the
+  controller holds the accumulated error to its tolerance, order 1);
 * mesh n: a companion at 2n elements, estimate d 2^p / (2^p - 1) with the orders the
   mesh studies measure: p = 2 for the tip position, theta and the tip deflection,
   p = 1 for the root moment and the support force (recovered from derivatives and
   multipliers). A coarser companion (n / 2) would be cheaper, but on the paper's
   5-element mesh it is outside the asymptotic range (its estimates were up to 1.6x
   and, for the root moment, 4x too large);
-* modes m (reduced models): a companion with one more bending mode, estimate
-  max_t abs(y_m - y_(m+1)) (modal truncation converges fast, so the next mode's change
-  bounds the rest).
+* modes m (reduced models): a companion with one more bending and one more axial
+  mode, estimate max_t abs(y_m - y_(m+1)) (modal truncation converges fast, so the
+  next modes' change bounds the rest; the axial one is needed because without axial
+  modes the axial truncation dominates once a few bending modes are kept).
 
 Each source's estimate is a signed time series (the differences scaled as above);
 the total is the largest magnitude of their sum over the run, so partial
@@ -69,6 +72,12 @@ SOURCES = ("time_step", "mesh", "modes", "total")
 COMPANION_SERIES = ("tip_x", "tip_y", "theta", "tip_w", "root_moment", "pin_force_x", "pin_force_y")
 #: Order range assumed for the time step (see the module docstring).
 TIME_ORDER_RANGE = (1.0, 2.0)
+#: Order of the error of adaptive steps in their tolerance: the controller holds the
+#: accumulated error to the tolerance, so it is 1 by design. Measured from runs at 1, 2
+#: and 4 times the tolerance it came out at 0.5-1.0 on the seed cases (the differences
+#: are those of runs with different step sequences), and estimates with the measured
+#: order were up to 3.1 times the true error; with 1, 0.79-2.3 times.
+ADAPTIVE_ORDER_RANGE = (1.0, 1.0)
 
 
 def _series(result: SimulationResult, name: str) -> np.ndarray:
@@ -134,38 +143,77 @@ class ErrorEstimate:
 class Companions:
     """The settings of the companion runs of a scenario (see the module docstring)."""
 
-    step: float
+    step: float  #: fixed step (s); the first step of adaptive runs
     elements: int
     mesh_elements: int
     modes: int | None  #: bending modes of a reduced model (None: full)
     runs: dict[str, Scenario] = field(default_factory=dict)
+    #: adaptive runs: (atol m, rtol) of the main run; its time-step companion has
+    #: twice both (None: fixed steps, companions at 2h and 4h)
+    adaptive_tolerance: tuple[float, float] | None = None
+
+    @property
+    def time_order_range(self) -> tuple[float, float]:
+        """The range the observed order of the time-step error is clipped to."""
+        return ADAPTIVE_ORDER_RANGE if self.adaptive_tolerance else TIME_ORDER_RANGE
+
+    def describe_time(self) -> str:
+        """The time-step companions, for the result's attributes."""
+        if self.adaptive_tolerance is None:
+            return f"step {2 * self.step:g} and {4 * self.step:g} s"
+        atol, rtol = self.adaptive_tolerance
+        return f"adaptive steps at twice the tolerance: atol {2 * atol:g} m" + (
+            f", rtol {2 * rtol:g}" if rtol else ""
+        )
 
 
 def _check_estimable(scenario: Scenario) -> None:
-    s = scenario.solver
-    if s.method != "generalized-alpha" or s.adaptive:
+    if scenario.solver.method != "generalized-alpha":
         raise ScenarioError(
-            "error estimates need fixed generalized-alpha steps: solver.method = "
-            "'generalized-alpha' and solver.adaptive = false"
+            "error estimates need generalized-alpha steps (fixed or adaptive): "
+            "solver.method = 'generalized-alpha'"
         )
 
 
 def companion_settings(scenario: Scenario) -> Companions:
-    """The companion scenarios: ``step2``, ``step4``, ``mesh`` and (reduced) ``modes``."""
+    """The companion scenarios: ``step2``, ``step4``, ``mesh`` and (reduced) ``modes``.
+
+    With adaptive steps the time-step companion ``step2`` is the same run at twice its
+    tolerances (``atol`` and ``rtol``), and there is no ``step4``: the controller holds
+    the accumulated error of the outputs to the tolerance, so the error of the time
+    stepping is proportional to it, e_tol = y_2tol - y_tol (Richardson with order 1).
+    """
     _check_estimable(scenario)
-    h = scenario.solver.step
+    s = scenario.solver
+    h = s.step
     n = scenario.mesh.elements
     finer = 2 * n
     reduced = scenario.reduction.method == "craig-bampton"
     modes = scenario.reduction.bending_modes if reduced else None
     quiet = {"output.snapshots": []}
     comp = Companions(h, n, finer, modes)
-    comp.runs["step2"] = modified(scenario, {"solver.step": 2 * h, **quiet})
-    comp.runs["step4"] = modified(scenario, {"solver.step": 4 * h, **quiet})
+    if s.adaptive:
+        # one companion: the order in the tolerance is 1 (ADAPTIVE_ORDER_RANGE)
+        comp.adaptive_tolerance = (s.atol, s.rtol)
+        comp.runs["step2"] = modified(
+            scenario, {"solver.atol": 2.0 * s.atol, "solver.rtol": 2.0 * s.rtol, **quiet}
+        )
+    else:
+        comp.runs["step2"] = modified(scenario, {"solver.step": 2 * h, **quiet})
+        comp.runs["step4"] = modified(scenario, {"solver.step": 4 * h, **quiet})
     comp.runs["mesh"] = modified(scenario, {"mesh.elements": finer, **quiet})
     if reduced and modes is not None:
+        # one more bending mode and one more axial mode: with axial_modes = 0 the axial
+        # truncation is most of the error once two or three bending modes are kept (on
+        # spaghetti-cms with 6 elements and 4 bending modes the run is 2.4e-4 m from the
+        # full model; a fifth bending mode changes it by 1.0e-5 m, a fifth bending and
+        # a first axial mode by 2.5e-4 m)
+        axial = scenario.reduction.axial_modes
         try:
-            comp.runs["modes"] = modified(scenario, {"reduction.bending_modes": modes + 1, **quiet})
+            comp.runs["modes"] = modified(
+                scenario,
+                {"reduction.bending_modes": modes + 1, "reduction.axial_modes": axial + 1, **quiet},
+            )
         except ScenarioError:
             pass  # no further mode on this mesh: the modes estimate stays nan
     return comp
@@ -176,7 +224,7 @@ def estimate_errors(
 ) -> list[ErrorEstimate]:
     """Error estimates of ``main`` from its companions' results (see the module docstring)."""
     out = []
-    lo, hi = TIME_ORDER_RANGE
+    lo, hi = comp.time_order_range
     ratio = comp.elements / comp.mesh_elements
     for name, (unit, _, mesh_order) in ESTIMATED.items():
         parts = []  # signed error series per source, for the total
@@ -235,8 +283,8 @@ def _attach(main: SimulationResult, estimates: list[ErrorEstimate], comp: Compan
     ds.coords["error_source"] = list(SOURCES)
     ds.attrs["error_estimate"] = note
     ds.attrs["error_estimate_companions"] = (
-        f"step {2 * comp.step:g} and {4 * comp.step:g} s; {comp.mesh_elements} elements"
-        + ("" if comp.modes is None else f"; {comp.modes + 1} bending modes")
+        f"{comp.describe_time()}; {comp.mesh_elements} elements"
+        + ("" if comp.modes is None else "; one more bending and one more axial mode")
     )
 
 
@@ -316,7 +364,7 @@ def simulate_with_error_estimate(
 #: The estimate the sizing aims at, as a share of the tolerance.
 SAFETY = 0.7
 #: Sized runs after the pilot at most (each sized from the last one's estimate).
-MAX_SIZED_RUNS = 3
+MAX_SIZED_RUNS = 5
 #: Largest refinement factor of one sizing step: the step, and the mesh (whose pilot
 #: estimate, on a coarse step, is inflated by the modes that step does not resolve;
 #: each sized run measures its own mesh error again).
@@ -388,7 +436,7 @@ def _initial_settings(scenario: Scenario) -> tuple[float, int]:
 
 def _round_step(h: float, t_end: float) -> float:
     """A step that divides the run in a whole number of steps (s)."""
-    return t_end / math.ceil(t_end / h)
+    return t_end / math.ceil(t_end / h - 1e-9)
 
 
 #: What the tolerance is measured on: output -> scale to metres (theta: x L_max).
@@ -434,27 +482,41 @@ def _sized_estimates(
     step_ratio: float,
     errors: dict,
     mesh_partner: SimulationResult | None = None,
-    coarse_elements: int = ASYMPTOTIC_ELEMENTS,
-    mesh_ratio: float = 2.0,
+    mesh_elements: tuple[int, int] = (2 * ASYMPTOTIC_ELEMENTS, ASYMPTOTIC_ELEMENTS),
+    step_partner_coarser: SimulationResult | None = None,
+    mesh_reference: SimulationResult | None = None,
 ) -> tuple[list[ErrorEstimate], dict]:
     """Error estimates of a sized run from coarser runs of it (no finer companions).
 
     The time-step error is Richardson's from ``step_partner``, the same mesh at a step
-    ``step_ratio`` times larger: (y_partner - y_final) / (r^p - 1), with the time order
-    p of ``errors`` (:func:`_pilot_estimates`). The mesh error is Richardson's from
-    ``mesh_partner`` (the same step on ``coarse_elements``, ``mesh_ratio`` times fewer;
-    order q of :data:`ESTIMATED`, 1 below ``ASYMPTOTIC_ELEMENTS``), or, without one, the mesh
-    series of ``errors`` (the run's mesh is that of those errors). Returns the
+    ``step_ratio`` times larger: (y_partner - y_final) / (r^p - 1). The order p is
+    measured here when ``step_partner_coarser`` (a step ``step_ratio`` times larger
+    again) is given, log_r(max|y_coarser - y_partner| / max|y_partner - y_final|)
+    clipped to :data:`TIME_ORDER_RANGE`; else it is that of ``errors``
+    (:func:`_pilot_estimates`). The mesh error is Richardson's from ``mesh_partner``
+    against ``mesh_reference``, the run on the final mesh at the partner's step
+    (default: ``final`` itself), with ``mesh_elements`` = (the final's, the partner's)
+    elements, r their ratio: e_n = (y_partner - y_reference) / (r^-q - 1), for a
+    coarser partner (r < 1) or a finer one (r > 1). The order q is that of
+    :data:`ESTIMATED`, but 1 for a coarser partner below ``ASYMPTOTIC_ELEMENTS``.
+    Without a partner it is the mesh series of ``errors`` (the run's mesh is that of
+    those errors). Returns the
     estimates and the run's error series (in the form of :func:`_pilot_estimates`).
     """
+    lo, hi = TIME_ORDER_RANGE
     out, series_out = [], {}
     for name, (unit, _, mesh_order) in ESTIMATED.items():
         entry = errors[name]
         p = float(entry["order"])
         diff = _signed_difference(step_partner, final, name)
+        if step_partner_coarser is not None:
+            m1 = _magnitude(diff)
+            m2 = _difference(step_partner_coarser, step_partner, name)
+            if m1 > 0.0 and m2 > 0.0:
+                p = min(max(math.log(m2 / m1) / math.log(step_ratio), lo), hi)
         lengths = [diff.shape[0]]
         if mesh_partner is not None:
-            dm = _signed_difference(mesh_partner, final, name)
+            dm = _signed_difference(mesh_partner, mesh_reference or final, name)
             lengths.append(dm.shape[0])
         else:
             lengths.append(np.asarray(entry["mesh"]).shape[0])
@@ -463,8 +525,10 @@ def _sized_estimates(
         k = min(lengths)  # every part over the same samples
         time1 = diff[:k] / (step_ratio**p - 1.0)
         if mesh_partner is not None:
-            q = mesh_order if coarse_elements >= ASYMPTOTIC_ELEMENTS else 1.0
-            mesh1 = dm[:k] / (mesh_ratio**q - 1.0)
+            n_final, n_partner = mesh_elements
+            r = n_partner / n_final
+            q = mesh_order if r > 1.0 or n_partner >= ASYMPTOTIC_ELEMENTS else 1.0
+            mesh1 = dm[:k] / (r**-q - 1.0)
         else:
             q = float(entry["mesh_order"])
             mesh1 = np.asarray(entry["mesh"])[:k]
@@ -491,6 +555,19 @@ def _scaled(estimates: list[ErrorEstimate], scales: dict[str, float]) -> dict[st
         return max(math.inf if math.isnan(v) else v for v in values)
 
     return {key: worst(key) for key in ("time_step", "mesh", "modes", "total")}
+
+
+def _within(estimate: dict[str, float], tol: float) -> bool:
+    """The tolerance is met when the sources' estimates add up to within it.
+
+    The signed total can be smaller (the step's and the mesh's errors cancel in part),
+    but it relies on the signs of estimates taken from different companions: on the
+    seed pendulum at 1e-4 m (h = 4.7e-5 s, n = 26) the time step's and the mesh's
+    estimates, 9.3e-5 and 7.1e-5 m, each within a factor 1.6 of the true 6.0e-5 and
+    8.5e-5 m, summed to 6.9e-5 m, while the run was 1.05e-4 m from a converged one.
+    """
+    parts = estimate["time_step"] + estimate["mesh"] + estimate["modes"]
+    return max(estimate["total"], parts) <= tol
 
 
 def simulate_to_tolerance(
@@ -545,16 +622,24 @@ def simulate_to_tolerance(
     modes = scenario.reduction.bending_modes if reduced else None
     target = SAFETY * tol
 
+    def axial_modes(modes: int) -> int:
+        # the modes added are bending ones: an axial mode brings an axial frequency
+        # that the steps sized so far do not resolve (on spaghetti-cms at 1 mm, adding
+        # one with each bending mode took the estimates from 1.8e-3 to 3.6e-3 m)
+        return scenario.reduction.axial_modes
+
     def settings(h: float, n: int, modes: int | None) -> Scenario:
         changes: dict = {"solver.step": h, "mesh.elements": n}
         if reduced:
             changes["reduction.bending_modes"] = modes
+            changes["reduction.axial_modes"] = axial_modes(modes)
         return modified(base, changes)
 
     def say(what: str, h: float, n: int, modes: int | None) -> None:
         if progress:
             progress(
-                f"{what}: step {h:.3g} s, {n} elements" + (f", {modes} modes" if reduced else "")
+                f"{what}: step {h:.3g} s, {n} elements"
+                + (f", {modes} bending and {axial_modes(modes)} axial modes" if reduced else "")
             )
 
     def record(h, n, modes, estimate: dict[str, float], how: str, result) -> None:
@@ -563,6 +648,7 @@ def simulate_to_tolerance(
                 "step": h,
                 "elements": n,
                 "modes": modes,
+                "axial_modes": None if modes is None else axial_modes(modes),
                 "estimate": estimate["total"],
                 "time_step": estimate["time_step"],
                 "mesh": estimate["mesh"],
@@ -579,6 +665,20 @@ def simulate_to_tolerance(
         estimates = estimate_errors(result, comp, results)
         _attach(result, estimates, comp, summary_line(estimates))
         return comp, results, estimates
+
+    made: dict[tuple, SimulationResult] = {}  # runs by (steps, elements, modes)
+
+    def key(h: float, n: int, modes: int | None) -> tuple:
+        return (round(t_end / h), n, modes)
+
+    def lean(h: float, n: int, modes: int | None) -> SimulationResult:
+        """A companion run (the time series the estimates need), or the same
+        settings' run already made."""
+        k = key(h, n, modes)
+        if k not in made:
+            made[k] = _not_interrupted(simulate(settings(h, n, modes), series=COMPANION_SERIES))
+            report.runs += 1
+        return made[k]
 
     def refuse_if_too_big(h: float, n: float, reached: float) -> None:
         """Refuse settings beyond the run-size limits (h, n: the uncapped prediction)."""
@@ -599,10 +699,18 @@ def simulate_to_tolerance(
         say("pilot", h, n, modes)
         pilot = _not_interrupted(simulate(pilot_sc))
         report.runs += 1
+        made[key(h, n, modes)] = pilot
         comp, results, estimates = with_companions(pilot_sc, pilot)
+        for name, (hc, nc, mc) in {
+            "step2": (2 * h, n, modes),
+            "step4": (4 * h, n, modes),
+            "mesh": (h, comp.mesh_elements, modes),
+        }.items():
+            if name in results:
+                made[key(hc, nc, mc)] = results[name]
         est = _scaled(estimates, scales)
         record(h, n, modes, est, "companions", pilot)
-        result, met = pilot, pilot.complete and est["total"] <= tol
+        result, met = pilot, pilot.complete and _within(est, tol)
         if not met and pilot.complete and {"step2", "mesh"} <= set(results):
             errors = _pilot_estimates(pilot, comp, results)
             previous = pilot
@@ -632,8 +740,12 @@ def simulate_to_tolerance(
                     # with the scheme's order 2: a refusal must not be the sizing's caution
                     optimistic = max(optimistic, (e_t / share_time) ** 0.5)
                 if round_ > 0:
-                    # a second refinement must be one Richardson can measure
+                    # a further refinement must be one Richardson can measure; on the
+                    # same mesh, a power of 2 of the last step, so that the last run and
+                    # its 2h companion are the new run's 2h and 4h companions
                     factor = max(factor, REFINEMENT_RATIO)
+                    if n1 == n and modes1 == modes:
+                        factor = 2.0 ** math.ceil(math.log2(factor) - 1e-9)
                 refuse_if_too_big(h / optimistic, n * max(mesh_factor, 1.0), est["total"])
                 h1 = _round_step(h / min(factor, MAX_REFINEMENT), t_end)
                 # 3. the sized run
@@ -646,31 +758,39 @@ def simulate_to_tolerance(
                         raise
                     break  # one more mode than this mesh has: stop with the last run
                 report.runs += 1
+                made[key(h1, n1, modes1)] = result
                 ratio = h / h1
-                partner = mesh_partner = None
+                partner = mesh_partner = coarser = mesh_reference = None
+                n_mesh = n1
                 if modes1 == modes and result.complete:
                     if n1 == n and ratio >= MIN_RICHARDSON_RATIO:
                         # the same mesh: the previous run is the step companion, and the
                         # pilot's mesh estimate is this mesh's
                         partner, partner_h = previous, h
+                        # the order is measured if the run a step ratio coarser again
+                        # was made (the last run's 2h companion, after a halving)
+                        coarser = made.get(key(h * ratio, n1, modes1))
                     else:
-                        # a new mesh: its own coarser companions, a step at 2 h1 (the
-                        # time error depends on the mesh, through the modes the step
-                        # resolves) and a mesh of n1 / 2 (the pilot's mesh estimate is
-                        # too far from the asymptotic range to be scaled to n1)
+                        # a new mesh: its own coarser companions at 2 h1 and 4 h1 (the
+                        # time error and its order depend on the mesh, through the modes
+                        # the step resolves) and a mesh of n1 / 2 at 2 h1, compared with
+                        # the 2 h1 run (the pilot's mesh estimate is too far from the
+                        # asymptotic range to be scaled to n1; the mesh error barely
+                        # depends on the step, and at 2 h1 the companion costs a quarter)
+                        # (below 2 x ASYMPTOTIC_ELEMENTS the mesh partner is the finer
+                        # 2 n1: a pair with fewer than 10 elements is outside the
+                        # asymptotic range; 5 against 10 put the mesh error of 10 on the
+                        # horizontal release paid out at 4.5 times the true one)
                         partner_h = 2.0 * h1
-                        partner = _not_interrupted(
-                            simulate(settings(partner_h, n1, modes1), series=COMPANION_SERIES)
-                        )
-                        n_half = max(n1 // 2, 1)
-                        mesh_partner = _not_interrupted(
-                            simulate(settings(h1, n_half, modes1), series=COMPANION_SERIES)
-                        )
-                        report.runs += 2
-                if (
+                        n_mesh = max(n1 // 2, 1)
+                        if n_mesh < ASYMPTOTIC_ELEMENTS:
+                            n_mesh = 2 * n1
+                        partner = lean(partner_h, n1, modes1)
+                        coarser = lean(2.0 * partner_h, n1, modes1)
+                        mesh_partner = lean(partner_h, n_mesh, modes1)
+                        mesh_reference = partner
+                if all(r is None or r.complete for r in (partner, coarser, mesh_partner)) and (
                     partner is not None
-                    and partner.complete
-                    and (mesh_partner is None or mesh_partner.complete)
                 ):
                     final_estimates, errors = _sized_estimates(
                         result,
@@ -678,20 +798,23 @@ def simulate_to_tolerance(
                         partner_h / h1,
                         errors,
                         mesh_partner,
-                        max(n1 // 2, 1),
-                        n1 / max(n1 // 2, 1),
+                        (n1, n_mesh),
+                        step_partner_coarser=coarser,
+                        mesh_reference=mesh_reference,
                     )
                     mesh_note = "the pilot's"
                     if mesh_partner is not None:
-                        mesh_note = f"a run on {max(n1 // 2, 1)} elements"
+                        mesh_note = f"a run on {n_mesh} elements"
+                    mesh_note += "" if mesh_reference is None else f" at {partner_h:.4g} s"
+                    order_note = "" if coarser is None else f" and {2 * partner_h:.4g} s"
                     note = (
                         summary_line(final_estimates)
-                        + f" (time step: Richardson with the run at {partner_h:.4g} s; mesh: "
-                        f"Richardson with {mesh_note})"
+                        + f" (time step: Richardson with the runs at {partner_h:.4g} s"
+                        f"{order_note}; mesh: Richardson with {mesh_note})"
                     )
                     _attach(result, final_estimates, comp, note)
                     result.dataset.attrs["error_estimate_companions"] = (
-                        f"step {partner_h:g} s on the same mesh; mesh: {mesh_note}"
+                        f"step {partner_h:g} s{order_note} on the same mesh; mesh: {mesh_note}"
                     )
                     how = "richardson"
                 else:
@@ -703,7 +826,7 @@ def simulate_to_tolerance(
                 record(h1, n1, modes1, est, how, result)
                 h, n, modes = h1, n1, modes1
                 previous = result
-                met = result.complete and est["total"] <= tol
+                met = result.complete and _within(est, tol)
                 if met or not result.complete:
                     break
     report.met = bool(met)
@@ -712,7 +835,7 @@ def simulate_to_tolerance(
     result.dataset.attrs["tolerance_met"] = int(report.met)
     result.dataset.attrs["tolerance_choice"] = (
         f"step {h:.4g} s, {n} elements"
-        + (f", {modes} bending modes" if reduced else "")
+        + (f", {modes} bending and {axial_modes(modes)} axial modes" if reduced else "")
         + f" after {len(report.rounds)} run(s) with estimates ({report.runs} simulations)"
     )
     return result, report

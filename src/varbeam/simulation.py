@@ -678,7 +678,8 @@ def simulate(
     error_estimate : bool
         Also run the companion runs of :mod:`varbeam.accuracy` and store the estimated
         discretisation error of the main outputs (variables ``error_<output>``, the
-        summary in ``attrs["error_estimate"]``). Needs fixed steps.
+        summary in ``attrs["error_estimate"]``). Needs generalized-alpha steps,
+        fixed or adaptive.
     series : collection of str, optional
         Compute only these time series (result variable names such as ``"tip_x"``,
         ``"theta"``; the length and its rate are always kept) and no
