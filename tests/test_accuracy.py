@@ -17,6 +17,9 @@ the estimated series catches most of the cancellation, not all of it (an
 over-estimate).
 """
 
+import itertools
+import math
+
 import pytest
 
 from varbeam import modified
@@ -78,19 +81,25 @@ def test_estimates_are_within_a_factor_3_of_the_true_errors(name):
 def test_estimates_of_adaptive_runs_are_within_a_factor_3(name):
     """Adaptive steps at atol = 1 mm (n = 5): the time step's estimate (the run at twice
     the tolerance) against a fixed step of 1e-5 s on the same mesh, the mesh's against
-    that step on 4n, the total against the latter. Measured ratios estimate / true of
-    the tip position and theta: spaghetti time 1.08, 1.18; the retracted horizontal
-    release 0.98, 0.79 (on the four seed and horizontal cases at 1e-3 to 1e-5 m,
-    0.79-2.3)."""
+    that step on 4n (scaled by 16/15 to n -> infinity), the total against the latter.
+    Measured ratios estimate / true, time step, mesh, total: spaghetti tip 1.10, 1.14,
+    1.19, theta 1.19, 1.20, 1.24; the retracted horizontal release tip 1.32, 1.15,
+    1.22, theta 1.01, 1.31, 1.42 (reverse-spaghetti and the release paid out: 1.04 to
+    1.70)."""
     sc = modified(case(name), {"solver.adaptive": True, "solver.atol": 1e-3, "solver.rtol": 0.0})
     main = simulate(sc, error_estimate=True)
     assert "twice the tolerance" in main.dataset.attrs["error_estimate_companions"]
+    # the time step's estimate is the whole difference from the run at twice the
+    # tolerance (order 1)
+    twice = simulate(modified(sc, {"solver.atol": 2e-3}))
+    assert main.dataset["error_tip_position"].sel(error_source="time_step").item() == (
+        pytest.approx(_difference(twice, main, "tip_position"), rel=1e-12)
+    )
     fine = {"solver.adaptive": False, "solver.atol": 1e-6, "solver.rtol": 1e-4}
     same_mesh = simulate(modified(sc, {**fine, "solver.step": 1e-5}))
     finer_mesh = simulate(modified(sc, {**fine, "solver.step": 1e-5, "mesh.elements": 20}))
     for out in ("tip_position", "theta"):
         time_step, mesh, _, total = main.dataset[f"error_{out}"].values
-        assert main.dataset[f"error_{out}"].attrs["time_order"] == 1.0
         for estimate, true in (
             (time_step, _difference(main, same_mesh, out)),
             (mesh, _difference(same_mesh, finer_mesh, out) * 16.0 / 15.0),
@@ -154,6 +163,38 @@ def test_the_modes_estimate_includes_the_axial_truncation():
     estimate = main.dataset["error_tip_position"].sel(error_source="modes").item()
     true = _difference(main, full, "tip_position")
     assert 1.0 / 3.0 <= estimate / true <= 3.0, (estimate, true)
+
+
+def test_a_tolerance_makes_each_run_once(monkeypatch):
+    """The runs of a tolerance (2 s of the seed pendulum to 0.1 mm): every simulation
+    is counted, none is made twice, a sized run on a new mesh has a multiple of 4 steps
+    (so that its companions at 2h and 4h divide the run too), and a refinement on the
+    same mesh is a power of 2 of the last step."""
+    import varbeam.simulation
+
+    calls = []
+    real = varbeam.simulation.simulate
+
+    def spy(scenario, **kwargs):
+        steps = scenario.solver.t_end / scenario.solver.step
+        calls.append((round(steps, 6), scenario.mesh.elements, "series" in kwargs))
+        return real(scenario, **kwargs)
+
+    monkeypatch.setattr(varbeam.simulation, "simulate", spy)
+    sc = modified(case("spaghetti"), {"solver.t_end": 2.0, "solver.tolerance": 1e-4})
+    _, report = simulate_to_tolerance(sc)
+    assert report.met
+    assert len(calls) == report.runs
+    assert len({(steps, n) for steps, n, _ in calls}) == len(calls)
+    main_runs = [(steps, n) for steps, n, lean in calls if not lean]
+    assert len(main_runs) == len(report.rounds) >= 3
+    for (steps0, n0), (steps1, n1) in itertools.pairwise(main_runs[1:]):
+        if n1 == n0:
+            ratio = steps1 / steps0
+            assert ratio == 2.0 ** round(math.log2(ratio)), (steps0, steps1)
+        else:
+            assert steps1 % 4 == 0
+    assert main_runs[1][0] % 4 == 0  # the first sized run's mesh is a new one
 
 
 def test_tolerance_refusals():
@@ -244,17 +285,17 @@ def test_sized_estimates_measure_the_order_at_the_runs_own_step():
     assert theta.time_step == pytest.approx(np.max(np.abs(e_h)), rel=1e-9)
     assert theta.mesh == pytest.approx(np.max(np.abs(m)) / n**2, rel=1e-9)
     np.testing.assert_allclose(series["theta"]["time"], e_h, atol=1e-15)
+    np.testing.assert_allclose(series["theta"]["mesh"], m / n**2, atol=1e-15)  # signed
     without, _ = _sized_estimates(
         final, step2, 2.0, pilot_errors, mesh_partner, (n, n // 2), mesh_reference=step2
     )
     off = {e.output: e for e in without}["theta"].time_step / theta.time_step
     assert off == pytest.approx((2.0**p - 1.0) / (2.0**1.0 - 1.0), rel=1e-9)
     # a finer mesh partner (2n) gives the same mesh error back
-    finer, _ = _sized_estimates(
+    _, series = _sized_estimates(
         final, step2, 2.0, pilot_errors, run(2 * h, 2 * n), (n, 2 * n), mesh_reference=step2
     )
-    mesh = {e.output: e for e in finer}["theta"].mesh
-    assert mesh == pytest.approx(np.max(np.abs(m)) / n**2, rel=1e-9)
+    np.testing.assert_allclose(series["theta"]["mesh"], m / n**2, atol=1e-15)
 
 
 def test_a_tolerance_does_not_rely_on_cancelling_sources():

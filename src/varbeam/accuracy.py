@@ -35,7 +35,8 @@ root moment (N m) and the support force (N, the distance between the force vecto
 :func:`simulate_to_tolerance` turns a tolerance on the tip position (m) into
 settings: it starts from the scenario's spectrum, runs a cheap pilot with its
 companions, sizes the step and the mesh (or the modes) from the measured error
-constants, runs, checks the estimate and refines once more if it fails.
+constants, runs, checks the estimate against coarser companions of the run and
+refines again (from the run's own estimate) while it fails.
 """
 
 from __future__ import annotations
@@ -370,8 +371,9 @@ MAX_SIZED_RUNS = 5
 #: each sized run measures its own mesh error again).
 MAX_REFINEMENT = 16.0
 MAX_MESH_REFINEMENT = 4.0
-#: A final run at least this many times finer in step than the pilot gets its time-step
-#: estimate from the pilot (Richardson with that ratio); closer, it gets companions.
+#: A run on the previous run's mesh at least this many times finer in step gets its
+#: time-step estimate from the previous run (Richardson with that ratio); closer, it
+#: gets companions.
 MIN_RICHARDSON_RATIO = 1.5
 #: A further refinement halves the step at least: Richardson with a ratio r divides the
 #: difference by r^p - 1, so a small ratio turns the noise of pre-asymptotic differences
@@ -398,10 +400,13 @@ class ToleranceReport:
     tolerance : float
         The tolerance on the tip position (m).
     rounds : list of dict
-        Per run: step (s), elements, modes, the estimate (m) and its parts, how it
-        was estimated (``"companions"`` or ``"pilot"``), completeness.
+        Per run: step (s), elements, bending and axial modes (None for a full
+        model), the estimate (m, the signed total) and its parts (``time_step``,
+        ``mesh``, ``mode_error``), how it was estimated (``"companions"``: finer and
+        coarser companions as :func:`simulate_with_error_estimate`; ``"richardson"``:
+        coarser runs of its own, :func:`_sized_estimates`), completeness.
     met : bool
-        The last run's estimate is within the tolerance.
+        The last run's parts add up to within the tolerance (:func:`_within`).
     wall_s : float
         Wall time of everything, pilot and companions included (s).
     runs : int
@@ -434,9 +439,11 @@ def _initial_settings(scenario: Scenario) -> tuple[float, int]:
     return min(candidates), max(sc.mesh.elements, 4)
 
 
-def _round_step(h: float, t_end: float) -> float:
-    """A step that divides the run in a whole number of steps (s)."""
-    return t_end / math.ceil(t_end / h - 1e-9)
+def _round_step(h: float, t_end: float, multiple: int = 1) -> float:
+    """The largest step at most ``h`` that divides the run in a whole number of steps,
+    a multiple of ``multiple`` (s); the relative margin keeps t_end / (t_end / N) at N."""
+    steps = math.ceil(t_end / h * (1.0 - 1e-12))
+    return t_end / (multiple * math.ceil(steps / multiple))
 
 
 #: What the tolerance is measured on: output -> scale to metres (theta: x L_max).
@@ -471,8 +478,10 @@ def _pilot_estimates(
 
 
 #: A coarser mesh companion below this many elements is outside the asymptotic range
-#: (theta converges at order 0.3 from 5 to 10 elements on the paper's beam): its
-#: difference is then taken whole (order 1), not divided by 2^q - 1.
+#: (theta converges at order 0.3 from 5 to 10 elements on the retracted pendulum, at 2
+#: on the one paid out horizontally): :func:`simulate_to_tolerance` then takes the
+#: finer 2n as the partner; :func:`_sized_estimates` would take such a coarser
+#: partner's difference whole (order 1).
 ASYMPTOTIC_ELEMENTS = 10
 
 
@@ -486,7 +495,7 @@ def _sized_estimates(
     step_partner_coarser: SimulationResult | None = None,
     mesh_reference: SimulationResult | None = None,
 ) -> tuple[list[ErrorEstimate], dict]:
-    """Error estimates of a sized run from coarser runs of it (no finer companions).
+    """Error estimates of a sized run from coarser-step runs of it.
 
     The time-step error is Richardson's from ``step_partner``, the same mesh at a step
     ``step_ratio`` times larger: (y_partner - y_final) / (r^p - 1). The order p is
@@ -516,7 +525,8 @@ def _sized_estimates(
                 p = min(max(math.log(m2 / m1) / math.log(step_ratio), lo), hi)
         lengths = [diff.shape[0]]
         if mesh_partner is not None:
-            dm = _signed_difference(mesh_partner, mesh_reference or final, name)
+            reference = final if mesh_reference is None else mesh_reference
+            dm = _signed_difference(mesh_partner, reference, name)
             lengths.append(dm.shape[0])
         else:
             lengths.append(np.asarray(entry["mesh"]).shape[0])
@@ -566,8 +576,8 @@ def _within(estimate: dict[str, float], tol: float) -> bool:
     estimates, 9.3e-5 and 7.1e-5 m, each within a factor 1.6 of the true 6.0e-5 and
     8.5e-5 m, summed to 6.9e-5 m, while the run was 1.05e-4 m from a converged one.
     """
-    parts = estimate["time_step"] + estimate["mesh"] + estimate["modes"]
-    return max(estimate["total"], parts) <= tol
+    # (the signed total is at most this sum; a nan part is inf here: not met)
+    return estimate["time_step"] + estimate["mesh"] + estimate["modes"] <= tol
 
 
 def simulate_to_tolerance(
@@ -577,21 +587,25 @@ def simulate_to_tolerance(
     ``scenario.solver.tolerance`` (m); theta is held to tolerance / L_max (rad).
 
     1. Pilot: settings from the scenario's spectrum (:func:`_initial_settings`), run
-       with its companions (2h, 4h, 2n; a reduced model also m + 1 modes), which
-       measure the error series of each source and the time order. A pilot within the
-       tolerance is the answer.
+       with its companions (2h, 4h, 2n; a reduced model also one more bending and
+       axial mode), which measure the error series of each source and the time order.
+       A pilot within the tolerance is the answer.
     2. Sizing: the mesh (or modes) is refined only if its error takes more than a
        quarter of the target ``SAFETY * tolerance``; the step gets the rest, with the
        measured order (at least ``SIZING_ORDER``). Settings beyond the run-size limits
-       are refused here, before the sized run, with one line.
-    3. The sized run. Its time-step error is Richardson's estimate from itself and a
-       run on the same mesh at a coarser step: the previous run if the mesh was kept
-       (step ratio >= 1.5, no extra run), else one companion at twice the step (the
-       time error depends on the mesh, through the modes the step resolves). Its mesh
-       error is the pilot's scaled by the mesh order. A mode added gets the full
-       companions.
-    4. If the estimate exceeds the tolerance: again from step 2, sized from the last
-       run's own estimate (at most ``MAX_SIZED_RUNS`` sized runs).
+       are refused here, before the sized run, with one line. A further refinement on
+       the same mesh is a power of 2 of the last step.
+    3. The sized run and its estimate from coarser-step runs of it
+       (:func:`_sized_estimates`). On the last run's mesh: Richardson with the last
+       run (and the order measured if the run a step ratio coarser again was made,
+       as after a halving), the last run's mesh estimate. On a new mesh (a multiple
+       of 4 steps): runs at 2 h1 and 4 h1 (time error and its order) and, at 2 h1,
+       one on n1 / 2 elements (2 n1 below 2 x ``ASYMPTOTIC_ELEMENTS``) against the
+       2 h1 run (mesh error). Runs already made are reused. A mode added, or a
+       companion refused or stopped early, gets the full companions.
+    4. Accepted if the parts add up to within the tolerance (:func:`_within`);
+       otherwise again from step 2, sized from the last run's own estimate (at most
+       ``MAX_SIZED_RUNS`` sized runs).
 
     Returns the last run (with its ``error_<output>`` estimates and the attributes
     ``tolerance_m``, ``tolerance_met``, ``tolerance_choice``) and a report.
@@ -619,36 +633,32 @@ def simulate_to_tolerance(
     base = modified(scenario, {"solver.tolerance": None})
     h, n = _initial_settings(base)
     h = _round_step(h, t_end)
-    modes = scenario.reduction.bending_modes if reduced else None
+    # a reduced model's modes: (bending, axial)
+    modes = (scenario.reduction.bending_modes, scenario.reduction.axial_modes) if reduced else None
     target = SAFETY * tol
 
-    def axial_modes(modes: int) -> int:
-        # the modes added are bending ones: an axial mode brings an axial frequency
-        # that the steps sized so far do not resolve (on spaghetti-cms at 1 mm, adding
-        # one with each bending mode took the estimates from 1.8e-3 to 3.6e-3 m)
-        return scenario.reduction.axial_modes
-
-    def settings(h: float, n: int, modes: int | None) -> Scenario:
+    def settings(h: float, n: int, modes: tuple[int, int] | None) -> Scenario:
         changes: dict = {"solver.step": h, "mesh.elements": n}
-        if reduced:
-            changes["reduction.bending_modes"] = modes
-            changes["reduction.axial_modes"] = axial_modes(modes)
+        if modes is not None:
+            changes["reduction.bending_modes"], changes["reduction.axial_modes"] = modes
         return modified(base, changes)
 
-    def say(what: str, h: float, n: int, modes: int | None) -> None:
+    def describe(h: float, n: int, modes: tuple[int, int] | None) -> str:
+        return f"step {h:.4g} s, {n} elements" + (
+            "" if modes is None else f", {modes[0]} bending and {modes[1]} axial modes"
+        )
+
+    def say(what: str, h: float, n: int, modes: tuple[int, int] | None) -> None:
         if progress:
-            progress(
-                f"{what}: step {h:.3g} s, {n} elements"
-                + (f", {modes} bending and {axial_modes(modes)} axial modes" if reduced else "")
-            )
+            progress(f"{what}: {describe(h, n, modes)}")
 
     def record(h, n, modes, estimate: dict[str, float], how: str, result) -> None:
         report.rounds.append(
             {
                 "step": h,
                 "elements": n,
-                "modes": modes,
-                "axial_modes": None if modes is None else axial_modes(modes),
+                "modes": None if modes is None else modes[0],
+                "axial_modes": None if modes is None else modes[1],
                 "estimate": estimate["total"],
                 "time_step": estimate["time_step"],
                 "mesh": estimate["mesh"],
@@ -658,27 +668,41 @@ def simulate_to_tolerance(
             }
         )
 
-    def with_companions(sc: Scenario, result: SimulationResult):
+    made: dict[tuple, SimulationResult] = {}  # runs by (steps, elements, modes)
+
+    def key(h: float, n: int, modes: tuple[int, int] | None) -> tuple:
+        steps = t_end / h
+        # a whole number of steps is the run's identity; any other step, its value
+        whole = abs(steps - round(steps)) < 1e-6 * steps
+        return (round(steps) if whole else h, n, modes)
+
+    def with_companions(sc: Scenario, h: float, n: int, modes, result: SimulationResult):
         comp = companion_settings(sc)
         results = _run_companions(comp, simulate, result)
         report.runs += len(comp.runs)
+        for name, settings_of in (
+            ("step2", (2 * h, n, modes)),
+            ("step4", (4 * h, n, modes)),
+            ("mesh", (h, comp.mesh_elements, modes)),
+        ):
+            if name in results:  # later rounds may reuse them (see lean)
+                made[key(*settings_of)] = results[name]
         estimates = estimate_errors(result, comp, results)
         _attach(result, estimates, comp, summary_line(estimates))
         return comp, results, estimates
 
-    made: dict[tuple, SimulationResult] = {}  # runs by (steps, elements, modes)
-
-    def key(h: float, n: int, modes: int | None) -> tuple:
-        return (round(t_end / h), n, modes)
-
-    def lean(h: float, n: int, modes: int | None) -> SimulationResult:
-        """A companion run (the time series the estimates need), or the same
-        settings' run already made."""
+    def lean(h: float, n: int, modes: tuple[int, int] | None) -> SimulationResult | None:
+        """A complete companion run (the time series the estimates need), the same
+        settings' run already made, or None if the checks refuse it or it stops early."""
         k = key(h, n, modes)
         if k not in made:
-            made[k] = _not_interrupted(simulate(settings(h, n, modes), series=COMPANION_SERIES))
-            report.runs += 1
-        return made[k]
+            try:
+                made[k] = _not_interrupted(simulate(settings(h, n, modes), series=COMPANION_SERIES))
+            except ScenarioError:
+                return None
+            finally:
+                report.runs += 1
+        return made[k] if made[k].complete else None
 
     def refuse_if_too_big(h: float, n: float, reached: float) -> None:
         """Refuse settings beyond the run-size limits (h, n: the uncapped prediction)."""
@@ -700,20 +724,14 @@ def simulate_to_tolerance(
         pilot = _not_interrupted(simulate(pilot_sc))
         report.runs += 1
         made[key(h, n, modes)] = pilot
-        comp, results, estimates = with_companions(pilot_sc, pilot)
-        for name, (hc, nc, mc) in {
-            "step2": (2 * h, n, modes),
-            "step4": (4 * h, n, modes),
-            "mesh": (h, comp.mesh_elements, modes),
-        }.items():
-            if name in results:
-                made[key(hc, nc, mc)] = results[name]
+        comp, results, estimates = with_companions(pilot_sc, h, n, modes, pilot)
         est = _scaled(estimates, scales)
         record(h, n, modes, est, "companions", pilot)
         result, met = pilot, pilot.complete and _within(est, tol)
         if not met and pilot.complete and {"step2", "mesh"} <= set(results):
             errors = _pilot_estimates(pilot, comp, results)
             previous = pilot
+            last_mode_added = None  # and the modes estimate before it
             for round_ in range(MAX_SIZED_RUNS):
                 # 2. sizing: the mesh only if it takes more than a quarter of the target
                 n1, modes1 = n, modes
@@ -729,7 +747,21 @@ def simulate_to_tolerance(
                     n1 = math.ceil(n * min(max(mesh_factor, 1.0), MAX_MESH_REFINEMENT))
                 if reduced and math.isfinite(est["modes"]) and est["modes"] > 0.25 * target:
                     # (a nan/inf modes estimate: no further mode on this mesh to compare)
-                    modes1 = modes + 1
+                    # a bending mode, unless the last one added cut the modes estimate by
+                    # less than a fifth: then the axial truncation dominates (without
+                    # axial modes it is most of the error once a few bending modes are
+                    # kept), and an axial mode is added (its axial frequency is then
+                    # resolved by the time step's sizing)
+                    bending, axial = modes
+                    if (
+                        last_mode_added is not None
+                        and last_mode_added[0] == "bending"
+                        and est["modes"] > 0.8 * last_mode_added[1]
+                    ):
+                        modes1, last_mode_added = (bending, axial + 1), ("axial", est["modes"])
+                    else:
+                        modes1 = (bending + 1, axial)
+                        last_mode_added = ("bending", est["modes"])
                 kept_modes = est["modes"] if reduced and modes1 == modes else 0.0
                 share_time = max(target - mesh_left - kept_modes, 0.25 * target)
                 factor = optimistic = 1.0
@@ -745,9 +777,13 @@ def simulate_to_tolerance(
                     # its 2h companion are the new run's 2h and 4h companions
                     factor = max(factor, REFINEMENT_RATIO)
                     if n1 == n and modes1 == modes:
-                        factor = 2.0 ** math.ceil(math.log2(factor) - 1e-9)
+                        factor = 2.0 ** math.ceil(math.log2(factor) * (1.0 - 1e-12))
                 refuse_if_too_big(h / optimistic, n * max(mesh_factor, 1.0), est["total"])
-                h1 = _round_step(h / min(factor, MAX_REFINEMENT), t_end)
+                same_mesh = n1 == n and modes1 == modes
+                # on a new mesh, a multiple of 4 steps: the companions at 2 h1 and 4 h1
+                # then divide the run too
+                h1 = _round_step(h / min(factor, MAX_REFINEMENT), t_end, 1 if same_mesh else 4)
+                refuse_if_too_big(h1, n1, est["total"])  # the settings actually run
                 # 3. the sized run
                 sized_sc = settings(h1, n1, modes1)
                 say("sized run" if round_ == 0 else "refined run", h1, n1, modes1)
@@ -765,18 +801,20 @@ def simulate_to_tolerance(
                 if modes1 == modes and result.complete:
                     if n1 == n and ratio >= MIN_RICHARDSON_RATIO:
                         # the same mesh: the previous run is the step companion, and the
-                        # pilot's mesh estimate is this mesh's
+                        # previous run's mesh estimate is this mesh's
                         partner, partner_h = previous, h
                         # the order is measured if the run a step ratio coarser again
                         # was made (the last run's 2h companion, after a halving)
                         coarser = made.get(key(h * ratio, n1, modes1))
+                        if coarser is not None and not coarser.complete:
+                            coarser = None
                     else:
                         # a new mesh: its own coarser companions at 2 h1 and 4 h1 (the
                         # time error and its order depend on the mesh, through the modes
                         # the step resolves) and a mesh of n1 / 2 at 2 h1, compared with
-                        # the 2 h1 run (the pilot's mesh estimate is too far from the
+                        # the 2 h1 run (the last run's mesh estimate is too far from the
                         # asymptotic range to be scaled to n1; the mesh error barely
-                        # depends on the step, and at 2 h1 the companion costs a quarter)
+                        # depends on the step, and at 2 h1 the pair costs half as much)
                         # (below 2 x ASYMPTOTIC_ELEMENTS the mesh partner is the finer
                         # 2 n1: a pair with fewer than 10 elements is outside the
                         # asymptotic range; 5 against 10 put the mesh error of 10 on the
@@ -789,9 +827,13 @@ def simulate_to_tolerance(
                         coarser = lean(2.0 * partner_h, n1, modes1)
                         mesh_partner = lean(partner_h, n_mesh, modes1)
                         mesh_reference = partner
-                if all(r is None or r.complete for r in (partner, coarser, mesh_partner)) and (
+                fresh_mesh = mesh_reference is not None
+                if (
                     partner is not None
+                    and partner.complete
+                    and (mesh_partner is not None or not fresh_mesh)
                 ):
+                    # (a refused or incomplete coarser run: the order of ``errors``)
                     final_estimates, errors = _sized_estimates(
                         result,
                         partner,
@@ -802,11 +844,11 @@ def simulate_to_tolerance(
                         step_partner_coarser=coarser,
                         mesh_reference=mesh_reference,
                     )
-                    mesh_note = "the pilot's"
+                    mesh_note = "the last run's estimate, same mesh"
                     if mesh_partner is not None:
-                        mesh_note = f"a run on {n_mesh} elements"
-                    mesh_note += "" if mesh_reference is None else f" at {partner_h:.4g} s"
-                    order_note = "" if coarser is None else f" and {2 * partner_h:.4g} s"
+                        mesh_note = f"a run on {n_mesh} elements at {partner_h:.4g} s"
+                    ratio_used = partner_h / h1
+                    order_note = "" if coarser is None else f" and {partner_h * ratio_used:.4g} s"
                     note = (
                         summary_line(final_estimates)
                         + f" (time step: Richardson with the runs at {partner_h:.4g} s"
@@ -818,7 +860,9 @@ def simulate_to_tolerance(
                     )
                     how = "richardson"
                 else:
-                    comp, results, final_estimates = with_companions(sized_sc, result)
+                    comp, results, final_estimates = with_companions(
+                        sized_sc, h1, n1, modes1, result
+                    )
                     how = "companions"
                     if {"step2", "mesh"} <= set(results):
                         errors = _pilot_estimates(result, comp, results)
@@ -834,8 +878,7 @@ def simulate_to_tolerance(
     result.dataset.attrs["tolerance_m"] = tol
     result.dataset.attrs["tolerance_met"] = int(report.met)
     result.dataset.attrs["tolerance_choice"] = (
-        f"step {h:.4g} s, {n} elements"
-        + (f", {modes} bending and {axial_modes(modes)} axial modes" if reduced else "")
+        describe(h, n, modes)
         + f" after {len(report.rounds)} run(s) with estimates ({report.runs} simulations)"
     )
     return result, report
