@@ -123,7 +123,7 @@ def test_a_tolerance_is_met(name):
     """1 mm on the tip position (theta to 1 mm / L_max): the achieved error against a
     converged full run (n = 40, h = 1.25e-4 s, 2.5e-5 s with the payload; its own
     error is below 2e-5 m) is below it. The reduced model's tolerance also chooses its
-    modes; the payload needs five sized runs (the last of them measured 1.2e-5 m
+    modes; the payload needs four sized runs (the last of them measured 1.2e-5 m
     off, estimated 3.4e-5 m)."""
     tol = 1e-3
     sc = modified(case(name), {"solver.tolerance": tol})
