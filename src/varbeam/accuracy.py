@@ -71,14 +71,9 @@ ESTIMATED: dict[str, tuple[str, str, float]] = {
 SOURCES = ("time_step", "mesh", "modes", "total")
 #: The time series a companion run computes (those of :data:`ESTIMATED`).
 COMPANION_SERIES = ("tip_x", "tip_y", "theta", "tip_w", "root_moment", "pin_force_x", "pin_force_y")
-#: Order range assumed for the time step (see the module docstring).
+#: Order range assumed for the time step (see the module docstring); without a 4h
+#: companion (adaptive steps, or one the checks refuse) the order is its lower end, 1.
 TIME_ORDER_RANGE = (1.0, 2.0)
-#: Order of the error of adaptive steps in their tolerance: the controller holds the
-#: accumulated error to the tolerance, so it is 1 by design. Measured from runs at 1, 2
-#: and 4 times the tolerance it came out at 0.5-1.0 on the seed cases (the differences
-#: are those of runs with different step sequences), and estimates with the measured
-#: order were up to 3.1 times the true error; with 1, 0.79-2.3 times.
-ADAPTIVE_ORDER_RANGE = (1.0, 1.0)
 
 
 def _series(result: SimulationResult, name: str) -> np.ndarray:
@@ -153,11 +148,6 @@ class Companions:
     #: twice both (None: fixed steps, companions at 2h and 4h)
     adaptive_tolerance: tuple[float, float] | None = None
 
-    @property
-    def time_order_range(self) -> tuple[float, float]:
-        """The range the observed order of the time-step error is clipped to."""
-        return ADAPTIVE_ORDER_RANGE if self.adaptive_tolerance else TIME_ORDER_RANGE
-
     def describe_time(self) -> str:
         """The time-step companions, for the result's attributes."""
         if self.adaptive_tolerance is None:
@@ -182,7 +172,11 @@ def companion_settings(scenario: Scenario) -> Companions:
     With adaptive steps the time-step companion ``step2`` is the same run at twice its
     tolerances (``atol`` and ``rtol``), and there is no ``step4``: the controller holds
     the accumulated error of the outputs to the tolerance, so the error of the time
-    stepping is proportional to it, e_tol = y_2tol - y_tol (Richardson with order 1).
+    stepping is proportional to it, e_tol = y_2tol - y_tol (Richardson with order 1,
+    the lower end of :data:`TIME_ORDER_RANGE`, which a run without ``step4`` takes).
+    Measured from runs at 1, 2 and 4 times the tolerance the order came out at 0.5-1.0
+    on the seed cases (their step sequences differ), and estimates with it were up to
+    3.1 times the true error; with 1, 0.79-2.3 times.
     """
     _check_estimable(scenario)
     s = scenario.solver
@@ -194,7 +188,6 @@ def companion_settings(scenario: Scenario) -> Companions:
     quiet = {"output.snapshots": []}
     comp = Companions(h, n, finer, modes)
     if s.adaptive:
-        # one companion: the order in the tolerance is 1 (ADAPTIVE_ORDER_RANGE)
         comp.adaptive_tolerance = (s.atol, s.rtol)
         comp.runs["step2"] = modified(
             scenario, {"solver.atol": 2.0 * s.atol, "solver.rtol": 2.0 * s.rtol, **quiet}
@@ -225,7 +218,7 @@ def estimate_errors(
 ) -> list[ErrorEstimate]:
     """Error estimates of ``main`` from its companions' results (see the module docstring)."""
     out = []
-    lo, hi = comp.time_order_range
+    lo, hi = TIME_ORDER_RANGE
     ratio = comp.elements / comp.mesh_elements
     for name, (unit, _, mesh_order) in ESTIMATED.items():
         parts = []  # signed error series per source, for the total
@@ -480,8 +473,7 @@ def _pilot_estimates(
 #: A coarser mesh companion below this many elements is outside the asymptotic range
 #: (theta converges at order 0.3 from 5 to 10 elements on the retracted pendulum, at 2
 #: on the one paid out horizontally): :func:`simulate_to_tolerance` then takes the
-#: finer 2n as the partner; :func:`_sized_estimates` would take such a coarser
-#: partner's difference whole (order 1).
+#: finer 2n as the mesh partner.
 ASYMPTOTIC_ELEMENTS = 10
 
 
@@ -506,11 +498,11 @@ def _sized_estimates(
     against ``mesh_reference``, the run on the final mesh at the partner's step
     (default: ``final`` itself), with ``mesh_elements`` = (the final's, the partner's)
     elements, r their ratio: e_n = (y_partner - y_reference) / (r^-q - 1), for a
-    coarser partner (r < 1) or a finer one (r > 1). The order q is that of
-    :data:`ESTIMATED`, but 1 for a coarser partner below ``ASYMPTOTIC_ELEMENTS``.
-    Without a partner it is the mesh series of ``errors`` (the run's mesh is that of
-    those errors). Returns the
-    estimates and the run's error series (in the form of :func:`_pilot_estimates`).
+    coarser partner (r < 1) or a finer one (r > 1), with the order q of
+    :data:`ESTIMATED` (the caller keeps pairs in the asymptotic range, see
+    ``ASYMPTOTIC_ELEMENTS``). Without a partner it is the mesh series of ``errors``
+    (the run's mesh is that of those errors). Returns the estimates and the run's
+    error series (in the form of :func:`_pilot_estimates`).
     """
     lo, hi = TIME_ORDER_RANGE
     out, series_out = [], {}
@@ -536,9 +528,8 @@ def _sized_estimates(
         time1 = diff[:k] / (step_ratio**p - 1.0)
         if mesh_partner is not None:
             n_final, n_partner = mesh_elements
-            r = n_partner / n_final
-            q = mesh_order if r > 1.0 or n_partner >= ASYMPTOTIC_ELEMENTS else 1.0
-            mesh1 = dm[:k] / (r**-q - 1.0)
+            q = mesh_order
+            mesh1 = dm[:k] / ((n_partner / n_final) ** -q - 1.0)
         else:
             q = float(entry["mesh_order"])
             mesh1 = np.asarray(entry["mesh"])[:k]
@@ -691,6 +682,11 @@ def simulate_to_tolerance(
         _attach(result, estimates, comp, summary_line(estimates))
         return comp, results, estimates
 
+    def cached(h: float, n: int, modes: tuple[int, int] | None) -> SimulationResult | None:
+        """The complete run already made with these settings, or None."""
+        run = made.get(key(h, n, modes))
+        return run if run is not None and run.complete else None
+
     def lean(h: float, n: int, modes: tuple[int, int] | None) -> SimulationResult | None:
         """A complete companion run (the time series the estimates need), the same
         settings' run already made, or None if the checks refuse it or it stops early."""
@@ -702,7 +698,7 @@ def simulate_to_tolerance(
                 return None
             finally:
                 report.runs += 1
-        return made[k] if made[k].complete else None
+        return cached(h, n, modes)
 
     def refuse_if_too_big(h: float, n: float, reached: float) -> None:
         """Refuse settings beyond the run-size limits (h, n: the uncapped prediction)."""
@@ -771,15 +767,15 @@ def simulate_to_tolerance(
                     factor = max(factor, (e_t / share_time) ** (1.0 / order))
                     # with the scheme's order 2: a refusal must not be the sizing's caution
                     optimistic = max(optimistic, (e_t / share_time) ** 0.5)
+                same_mesh = n1 == n and modes1 == modes
                 if round_ > 0:
                     # a further refinement must be one Richardson can measure; on the
                     # same mesh, a power of 2 of the last step, so that the last run and
                     # its 2h companion are the new run's 2h and 4h companions
                     factor = max(factor, REFINEMENT_RATIO)
-                    if n1 == n and modes1 == modes:
+                    if same_mesh:
                         factor = 2.0 ** math.ceil(math.log2(factor) * (1.0 - 1e-12))
                 refuse_if_too_big(h / optimistic, n * max(mesh_factor, 1.0), est["total"])
-                same_mesh = n1 == n and modes1 == modes
                 # on a new mesh, a multiple of 4 steps: the companions at 2 h1 and 4 h1
                 # then divide the run too
                 h1 = _round_step(h / min(factor, MAX_REFINEMENT), t_end, 1 if same_mesh else 4)
@@ -805,9 +801,7 @@ def simulate_to_tolerance(
                         partner, partner_h = previous, h
                         # the order is measured if the run a step ratio coarser again
                         # was made (the last run's 2h companion, after a halving)
-                        coarser = made.get(key(h * ratio, n1, modes1))
-                        if coarser is not None and not coarser.complete:
-                            coarser = None
+                        coarser = cached(h * ratio, n1, modes1)
                     else:
                         # a new mesh: its own coarser companions at 2 h1 and 4 h1 (the
                         # time error and its order depend on the mesh, through the modes
@@ -827,17 +821,15 @@ def simulate_to_tolerance(
                         coarser = lean(2.0 * partner_h, n1, modes1)
                         mesh_partner = lean(partner_h, n_mesh, modes1)
                         mesh_reference = partner
-                fresh_mesh = mesh_reference is not None
-                if (
-                    partner is not None
-                    and partner.complete
-                    and (mesh_partner is not None or not fresh_mesh)
-                ):
-                    # (a refused or incomplete coarser run: the order of ``errors``)
+                # (partner: the complete previous run or a complete companion; a new
+                # mesh needs its mesh partner too; without ``coarser`` the order is
+                # that of ``errors``)
+                if partner is not None and (mesh_partner is not None or mesh_reference is None):
+                    step_ratio = partner_h / h1
                     final_estimates, errors = _sized_estimates(
                         result,
                         partner,
-                        partner_h / h1,
+                        step_ratio,
                         errors,
                         mesh_partner,
                         (n1, n_mesh),
@@ -847,8 +839,7 @@ def simulate_to_tolerance(
                     mesh_note = "the last run's estimate, same mesh"
                     if mesh_partner is not None:
                         mesh_note = f"a run on {n_mesh} elements at {partner_h:.4g} s"
-                    ratio_used = partner_h / h1
-                    order_note = "" if coarser is None else f" and {partner_h * ratio_used:.4g} s"
+                    order_note = "" if coarser is None else f" and {partner_h * step_ratio:.4g} s"
                     note = (
                         summary_line(final_estimates)
                         + f" (time step: Richardson with the runs at {partner_h:.4g} s"
