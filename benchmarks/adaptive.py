@@ -17,9 +17,16 @@ that does is finer than the finest of the grid and costs more than it: the ratio
 the finest run's time is then an upper bound (printed as "< r"). Every run is timed
 as one whole :func:`varbeam.simulate` call.
 
+Each adaptive run also states its own time-step error, as ``simulate(...,
+error_estimate=True)`` does: its companion is the same run at twice ``atol`` and the
+estimate is :func:`varbeam.accuracy.estimate_errors`' time-step part (the mesh is the
+reference's, so the mesh companion is not run). Its wall time is reported, and the
+ratio of the run *with* its estimate to the cheapest fixed step.
+
 Targets (issue 13): the achieved error within the tolerance; the adaptive run no
-dearer than the cheapest fixed step reaching the same error; fewer than a quarter of
-the steps rejected.
+dearer than the cheapest fixed step reaching the same error, and with its estimate
+within 2 times it; fewer than a quarter of the steps rejected; the estimate within a
+factor 3 of the achieved error.
 """
 
 from __future__ import annotations
@@ -27,6 +34,7 @@ from __future__ import annotations
 import warnings
 
 from varbeam import modified
+from varbeam.accuracy import COMPANION_SERIES, companion_settings, estimate_errors
 from varbeam.scenario import load_scenario
 
 from .common import Context, fmt_m, fmt_s, log, print_table
@@ -44,6 +52,15 @@ QUICK_REFERENCE_STEP = 1e-5
 
 def _timed(scenario):
     return _timed_run(scenario, series=SERIES)
+
+
+def _time_step_estimate(scenario, result, longest: float) -> tuple[float, float]:
+    """The run's estimated time-step error, max(tip position, theta x L_max) (m), and
+    the wall time of its companion (s); the error measure is the one of ``_error``."""
+    comp = companion_settings(scenario)
+    companion, wall = _timed_run(comp.runs["step2"], series=COMPANION_SERIES)
+    by = {e.output: e for e in estimate_errors(result, comp, {"step2": companion})}
+    return max(by["tip_position"].time_step, by["theta"].time_step * longest), wall
 
 
 def run(ctx: Context) -> None:
@@ -71,9 +88,12 @@ def run(ctx: Context) -> None:
         for tol in QUICK_TOLERANCES if ctx.quick else TOLERANCES:
             judged = tol >= 3.0 * bound
             log(f"adaptive: {label}, {tol:g} m")
-            res, wall = _timed(
-                modified(sc, {"solver.adaptive": True, "solver.rtol": 0.0, "solver.atol": tol})
+            adaptive = modified(
+                sc, {"solver.adaptive": True, "solver.rtol": 0.0, "solver.atol": tol}
             )
+            # (the series the estimate needs: a few more than the fixed runs compute)
+            res, wall = _timed_run(adaptive, series=COMPANION_SERIES)
+            estimated, estimate_wall = _time_step_estimate(adaptive, res, longest)
             attrs = res.dataset.attrs
             steps, rejected = attrs["steps"], attrs["rejected_steps"]
             share = rejected / max(steps + rejected, 1)
@@ -83,6 +103,7 @@ def run(ctx: Context) -> None:
             bounded = same is None
             finest = min(fixed, key=lambda f: f[2])
             ratio = wall / (finest[0] if bounded else same[0])
+            ratio_estimated = (wall + estimate_wall) / (finest[0] if bounded else same[0])
             ctx.add(
                 CASE,
                 label,
@@ -99,6 +120,8 @@ def run(ctx: Context) -> None:
                 cheapest_fixed_wall_s=None if same is None else same[0],
                 ratio_is_upper_bound=bounded,
                 judged=judged,
+                estimate_m=estimated,
+                estimate_wall_s=estimate_wall,
             )
             rows.append(
                 (
@@ -106,6 +129,8 @@ def run(ctx: Context) -> None:
                     f"{tol:g}",
                     fmt_m(achieved),
                     f"{achieved / tol:.2f}",
+                    fmt_m(estimated),
+                    f"{estimated / achieved:.2f}",
                     f"{steps}",
                     f"{share:.1%}",
                     fmt_s(wall),
@@ -113,6 +138,8 @@ def run(ctx: Context) -> None:
                     if bounded
                     else f"h {same[2]:.3g}: {fmt_s(same[0])}",
                     f"< {ratio:.2f}" if bounded else f"{ratio:.2f}",
+                    fmt_s(estimate_wall),
+                    f"< {ratio_estimated:.2f}" if bounded else f"{ratio_estimated:.2f}",
                     "-" if to_tol is None else f"h {to_tol[2]:.3g}: {fmt_s(to_tol[0])}",
                     "yes" if judged else "no",
                 )
@@ -126,6 +153,20 @@ def run(ctx: Context) -> None:
                     ratio,
                     1.0,
                     "x",
+                )
+                ctx.target(
+                    f"adaptive: {label}, {tol:g} m cost with its estimate / cheapest fixed"
+                    + (" (upper bound)" if bounded else ""),
+                    ratio_estimated,
+                    2.0,
+                    "x",
+                )
+                # honest: neither an under- nor an over-estimate by more than 3
+                ctx.target(
+                    f"adaptive: {label}, {tol:g} m estimate / achieved",
+                    max(estimated / achieved, achieved / estimated),
+                    3.0,
+                    "x (either way)",
                 )
     print_table(
         "adaptive: the same-mesh references and the bound on their own error",
@@ -141,11 +182,15 @@ def run(ctx: Context) -> None:
             "tol [m]",
             "achieved",
             "/ tol",
+            "estimate",
+            "/ achieved",
             "steps",
             "rejected",
             "wall",
             "cheapest fixed at that error",
             "ratio",
+            "estimate's wall",
+            "ratio with it",
             "cheapest fixed within tol",
             "judged",
         ),

@@ -26,6 +26,19 @@ For each tolerance:
   mesh's errors cancel (on the seed pendulum n = 10 at h = 2.5e-4 s is 8e-5 m off,
   its neighbours 2.3e-4 to 4.3e-4 m), which no choice made before the run can find.
 
+* the cheapest *verified* fixed settings: a run cannot state its error without
+  checking it, so the least any method that checks can cost is the cheapest setting of
+  the search whose check passes, with the check's cost. The check is the one
+  ``simulate_to_tolerance`` makes of a run on a new mesh: runs at 2h and 4h and one on
+  :func:`varbeam.accuracy.mesh_partner_elements` elements at 2h, all of the search
+  grid (lean runs of the estimate's series, timed too); passing is its acceptance
+  rule (:func:`varbeam.accuracy._within`). Its wall with the check, set against the
+  cheapest fixed settings reaching *its* achieved error, is the ratio of a method that
+  guessed right the first time (no pilot, no second run). The lowest such ratio over
+  every passing setting bounds what any method that checks its estimate this way can
+  reach on the grid; it is lowest on the finest settings, whose error no cheaper
+  setting reaches (there the ratio is 1 + the check's share, whatever the cost).
+
 Targets (issue 13): the tolerance run within 2x of the cheapest fixed settings' time
 and the achieved error within the tolerance on every case.
 """
@@ -37,7 +50,18 @@ import time
 import warnings
 
 from varbeam import modified
-from varbeam.accuracy import _difference, simulate_to_tolerance
+from varbeam.accuracy import (
+    COMPANION_SERIES,
+    ESTIMATED,
+    TIME_ORDER_RANGE,
+    _difference,
+    _scaled,
+    _sized_estimates,
+    _tolerance_outputs,
+    _within,
+    mesh_partner_elements,
+    simulate_to_tolerance,
+)
 from varbeam.scenario import load_scenario
 from varbeam.simulation import simulate
 
@@ -81,6 +105,58 @@ def cheapest_converged(fixed: list[tuple], tol: float) -> tuple | None:
     return min(settled) if settled else None
 
 
+def verified_settings(
+    full: dict[tuple[float, int], tuple], lean: dict[tuple[float, int], tuple], longest: float
+) -> list[dict]:
+    """Every setting of the search whose check can be made from the search's runs.
+
+    ``full``: (h, n) -> (wall s, error m, result) of the whole runs; ``lean``: (h, n) ->
+    (wall s, result) of the runs with :data:`COMPANION_SERIES` only. Per setting: h, n,
+    the estimate's parts in metres (time step + mesh, as the acceptance adds them), the
+    error and the wall of the run, and the wall of the run with its check.
+    """
+    # the order is measured from the 2h and 4h runs; this one is used only where a
+    # difference is zero
+    fallback = {
+        name: {"order": TIME_ORDER_RANGE[0], "mesh_order": q}
+        for name, (_, _, q) in ESTIMATED.items()
+    }
+    out = []
+    for (h, n), (wall, error, result) in full.items():
+        partner = mesh_partner_elements(n)
+        needed = [(2 * h, n), (4 * h, n), (2 * h, partner)]
+        found = [next((v for k, v in lean.items() if _same(k, want)), None) for want in needed]
+        if any(f is None for f in found):
+            continue
+        (w2, step2), (w4, step4), (wm, mesh) = found
+        estimates, _ = _sized_estimates(
+            result,
+            step2,
+            2.0,
+            fallback,
+            mesh,
+            (n, partner),
+            step_partner_coarser=step4,
+            mesh_reference=step2,
+        )
+        parts = _scaled(estimates, _tolerance_outputs(longest))
+        out.append(
+            {
+                "h": h,
+                "n": n,
+                "parts": parts,
+                "error": error,
+                "wall": wall,
+                "checked_wall": wall + w2 + w4 + wm,
+            }
+        )
+    return out
+
+
+def _same(a: tuple[float, int], b: tuple[float, int]) -> bool:
+    return a[1] == b[1] and abs(a[0] - b[0]) <= 1e-9 * b[0]
+
+
 def _error(result, reference, longest: float) -> float:
     return max(
         _difference(result, reference, "tip_position"),
@@ -96,7 +172,7 @@ def _timed(scenario, **kwargs):
 
 def run(ctx: Context) -> None:
     """Tolerance and adaptive runs against the cheapest fixed settings."""
-    rows, ref_rows = [], []
+    rows, ref_rows, verified_rows = [], [], []
     warnings.simplefilter("ignore")
     n_ref, h_ref = QUICK_REFERENCE if ctx.quick else REFERENCE
     for label, (base, changes) in CASES.items():
@@ -116,11 +192,17 @@ def run(ctx: Context) -> None:
         ref_rows.append((label, f"n {n_ref}, h {h_ref:g}", fmt_m(bound)))
         ctx.add(CASE, label, "reference", n_ref, reference.wall_time, None, bound, part="reference")
         log(f"tolerance: {label}, search over fixed settings")
-        fixed = []
+        fixed, full, lean = [], {}, {}
         steps, elements = (QUICK_STEPS, QUICK_ELEMENTS) if ctx.quick else (STEPS, ELEMENTS)
         for h, n in itertools.product(steps, elements):
-            res, wall = _timed(modified(sc, {"mesh.elements": n, "solver.step": h}))
+            setting = modified(sc, {"mesh.elements": n, "solver.step": h})
+            res, wall = _timed(setting)
             fixed.append((wall, _error(res, reference, longest), h, n))
+            full[(h, n)] = (wall, fixed[-1][1], res)
+            if h > min(steps):  # a companion of a finer setting of the search
+                lean_res, lean_wall = _timed(setting, series=COMPANION_SERIES)
+                lean[(h, n)] = (lean_wall, lean_res)
+        checkable = verified_settings(full, lean, longest)
 
         for tol in QUICK_TOLERANCES if ctx.quick else TOLERANCES:
             judged = tol >= 3.0 * bound
@@ -134,6 +216,36 @@ def run(ctx: Context) -> None:
             ratio = wall / best[0] if best else None
             settled = cheapest_converged(fixed, tol)
             ratio_settled = wall / settled[0] if settled else None
+            passing = [v for v in checkable if _within(v["parts"], tol)]
+            verified = min(passing, key=lambda v: v["checked_wall"]) if passing else None
+            at_its_error = None if verified is None else cheapest(fixed, verified["error"])
+            lower_bound = None
+            if verified is not None:
+                ratio_verified = verified["checked_wall"] / at_its_error[0]
+                lower_bound, lowest = min(
+                    (
+                        (v["checked_wall"] / cheapest(fixed, v["error"])[0], i)
+                        for i, v in enumerate(passing)
+                    ),
+                )
+                lowest = passing[lowest]
+                verified_rows.append(
+                    (
+                        label,
+                        f"{tol:g}",
+                        f"h {verified['h']:.3g}, n {verified['n']}",
+                        fmt_m(verified["parts"]["time_step"] + verified["parts"]["mesh"]),
+                        fmt_m(verified["error"]),
+                        fmt_s(verified["wall"]),
+                        fmt_s(verified["checked_wall"]),
+                        f"h {at_its_error[2]:.3g}, n {at_its_error[3]}: {fmt_s(at_its_error[0])}",
+                        f"{ratio_verified:.1f}",
+                        f"{lower_bound:.1f} (h {lowest['h']:.3g}, n {lowest['n']})",
+                        f"{wall / verified['checked_wall']:.1f}",
+                    )
+                )
+            else:
+                verified_rows.append((label, f"{tol:g}", "none on the grid", *["-"] * 8))
             last = report.rounds[-1]
             chosen = f"h {last['step']:.3g}, n {last['elements']} ({report.runs} runs)"
             ctx.add(
@@ -154,6 +266,12 @@ def run(ctx: Context) -> None:
                 cheapest_fixed_wall_s=None if best is None else best[0],
                 converged_fixed=None if settled is None else settled[2:],
                 converged_fixed_wall_s=None if settled is None else settled[0],
+                verified_fixed=None if verified is None else (verified["h"], verified["n"]),
+                verified_fixed_checked_wall_s=None
+                if verified is None
+                else verified["checked_wall"],
+                verified_ratio=None if verified is None else ratio_verified,
+                verified_ratio_lower_bound=lower_bound,
             )
             rows.append(
                 (
@@ -205,4 +323,25 @@ def run(ctx: Context) -> None:
             "ratio",
         ),
         rows,
+    )
+    print_table(
+        "tolerance: the cheapest verified fixed settings (the run and its check: 2h, 4h and "
+        "the mesh partner at 2h; accepted when time step + mesh <= tol) against the cheapest "
+        "fixed settings reaching their error (the ratio of a method that guessed right at "
+        "once), the lowest such ratio of any passing setting, and the tolerance run's wall "
+        "over the cheapest verified one's",
+        (
+            "case",
+            "tol [m]",
+            "verified fixed",
+            "its estimate",
+            "achieved",
+            "run",
+            "with check",
+            "cheapest fixed at its error",
+            "ratio",
+            "lowest ratio (setting)",
+            "tolerance / verified",
+        ),
+        verified_rows,
     )

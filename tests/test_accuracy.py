@@ -116,22 +116,31 @@ REFERENCE_STEP = {"crane-payload": 2.5e-5}
 
 @pytest.mark.slow
 @pytest.mark.parametrize(
-    "name",
-    ["spaghetti", "reverse-spaghetti", "horizontal-paid-out", "spaghetti-cms", "crane-payload"],
+    ("name", "tol"),
+    [
+        ("spaghetti", 1e-3),
+        ("reverse-spaghetti", 1e-3),
+        ("horizontal-paid-out", 1e-3),
+        ("spaghetti-cms", 1e-3),
+        ("spaghetti-cms", 3e-4),
+        ("crane-payload", 1e-3),
+    ],
 )
-def test_a_tolerance_is_met(name):
+def test_a_tolerance_is_met(name, tol):
     """1 mm on the tip position (theta to 1 mm / L_max): the achieved error against a
     converged full run (n = 40, h = 1.25e-4 s, 2.5e-5 s with the payload; its own
     error is below 2e-5 m) is below it. The reduced model's tolerance also chooses its
-    modes; the payload needs four sized runs (the last of them measured 1.2e-5 m
-    off, estimated 3.4e-5 m)."""
-    tol = 1e-3
+    modes, at 0.3 mm an axial one too (the axial truncation stalls the bending modes'
+    gain at 3.4e-4 m); the payload needs four sized runs (the last of them measured
+    1.2e-5 m off, estimated 3.4e-5 m)."""
     sc = modified(case(name), {"solver.tolerance": tol})
     result, report = simulate_to_tolerance(sc)
     assert report.met and result.complete
     assert result.dataset.attrs["tolerance_met"] == 1
     if sc.reduction.method != "none":
         assert report.rounds[-1]["modes"] > sc.reduction.bending_modes  # 1 mode is too few
+        if tol < 1e-3:
+            assert report.rounds[-1]["axial_modes"] > 0
     reference = simulate(
         modified(
             case(name),
@@ -309,3 +318,34 @@ def test_a_tolerance_does_not_rely_on_cancelling_sources():
     assert not _within(
         {"time_step": 1e-5, "mesh": 1e-5, "modes": float("inf"), "total": 2e-5}, 1e-4
     )
+
+
+def test_the_mesh_partner_stays_in_the_asymptotic_range():
+    """Half the elements, or twice them where half would be below 10 elements."""
+    from varbeam.accuracy import mesh_partner_elements
+
+    assert [mesh_partner_elements(n) for n in (5, 9, 19, 20, 37, 40)] == [10, 18, 38, 10, 18, 20]
+
+
+def test_modes_are_added_at_the_measured_rate_until_the_axial_truncation_stalls_them():
+    """A reduced model's next modes (spaghetti-cms at 0.3 mm: estimates 3.3e-3 m with
+    one bending mode, 1.75e-3 m with two, 3.4e-4 m with six)."""
+    from varbeam.accuracy import MAX_MODES_ADDED, _more_modes
+
+    share = 5.25e-5
+    assert _more_modes((1, 0), [((1, 0), 3.26e-3)], share) == (2, 0)  # no rate yet
+    history = [((1, 0), 3.26e-3), ((2, 0), 1.75e-3)]
+    # cut 0.537 per mode: log(share / 1.75e-3) / log(0.537) = 5.6 modes, capped
+    assert _more_modes((2, 0), history, share) == (2 + MAX_MODES_ADDED, 0)
+    assert _more_modes((2, 0), history, 1e-3) == (3, 0)  # one is predicted to do
+    # four more cut it to 3.4e-4 m, where the measured rate predicted 1.5e-4 m: the axial
+    # truncation dominates
+    history.append(((6, 0), 3.38e-4))
+    assert _more_modes((6, 0), history, share) == (6, 1)
+    # at the predicted rate, bending modes again
+    assert _more_modes((6, 0), [*history[:2], ((6, 0), 1.6e-4)], share) == (8, 0)
+    # a bending mode that cut the estimate by less than a fifth: an axial one
+    assert _more_modes((3, 0), [((2, 0), 1e-3), ((3, 0), 9e-4)], share) == (3, 1)
+    # after the axial mode, the bending modes' rate is measured anew (same axial count)
+    history.append(((6, 1), 9.8e-5))
+    assert _more_modes((6, 1), history, share) == (7, 1)

@@ -372,6 +372,8 @@ MIN_RICHARDSON_RATIO = 1.5
 #: difference by r^p - 1, so a small ratio turns the noise of pre-asymptotic differences
 #: (the high modes the step starts to resolve) into a large estimate.
 REFINEMENT_RATIO = 2.0
+#: Most bending modes one sizing step of a reduced model adds.
+MAX_MODES_ADDED = 4
 #: Largest predicted work (steps x elements) a tolerance may ask for: about an hour of
 #: computing on one core (a full-model step costs about 1 us per element).
 MAX_ELEMENT_STEPS = 3e9
@@ -477,6 +479,14 @@ def _pilot_estimates(
 ASYMPTOTIC_ELEMENTS = 10
 
 
+def mesh_partner_elements(elements: int) -> int:
+    """The mesh partner of a sized run on ``elements``: half of them, or twice them
+    when half would be below :data:`ASYMPTOTIC_ELEMENTS` (5 against 10 elements put the
+    mesh error of 10 on the horizontal release paid out at 4.5 times the true one)."""
+    half = max(elements // 2, 1)
+    return half if half >= ASYMPTOTIC_ELEMENTS else 2 * elements
+
+
 def _sized_estimates(
     final: SimulationResult,
     step_partner: SimulationResult,
@@ -571,6 +581,43 @@ def _within(estimate: dict[str, float], tol: float) -> bool:
     return estimate["time_step"] + estimate["mesh"] + estimate["modes"] <= tol
 
 
+def _more_modes(
+    modes: tuple[int, int], history: list[tuple[tuple[int, int], float]], share: float
+) -> tuple[int, int]:
+    """The (bending, axial) modes of a reduced model's next sized run.
+
+    ``history``: the modes and the modes estimate (m) of the runs so far, the current
+    one last. The truncation error falls about geometrically with the bending modes
+    kept, so bending modes are added as many as the cut per mode measured between
+    the last two bending counts predicts for the estimate to reach ``share`` (m), at
+    most :data:`MAX_MODES_ADDED` (one without a measurement). When the last bending
+    modes added cut the estimate by less than a fifth, or by less than half the cut
+    the measured rate predicted, the axial truncation dominates (without axial modes
+    it is most of the error once a few bending modes are kept): an axial mode is
+    added instead.
+    """
+    bending, axial = modes
+    now = history[-1][1]
+    before = [(m, e) for m, e in history[:-1] if m[1] == axial and m[0] < bending]
+    if not before:
+        return bending + 1, axial
+    (b0, _), e0 = before[-1]
+    k = bending - b0
+    cut = (now / e0) ** (1.0 / k) if e0 > 0.0 else 1.0
+    stalled = now > 0.8 * e0
+    earlier = [(m, e) for m, e in before[:-1] if m[0] < b0]
+    if earlier and not stalled:
+        (b1, _), e1 = earlier[-1]
+        rate = (e0 / e1) ** (1.0 / (b0 - b1)) if e1 > 0.0 else 1.0
+        stalled = now > 2.0 * e0 * rate**k  # far short of the measured rate's prediction
+    if stalled:
+        return bending, axial + 1
+    more = 1
+    if 0.0 < cut < 1.0 and now > share:
+        more = min(max(math.ceil(math.log(share / now) / math.log(cut)), 1), MAX_MODES_ADDED)
+    return bending + more, axial
+
+
 def simulate_to_tolerance(
     scenario: Scenario, progress: Callable[[str], None] | None = None
 ) -> tuple[SimulationResult, ToleranceReport]:
@@ -582,10 +629,13 @@ def simulate_to_tolerance(
        axial mode), which measure the error series of each source and the time order.
        A pilot within the tolerance is the answer.
     2. Sizing: the mesh (or modes) is refined only if its error takes more than a
-       quarter of the target ``SAFETY * tolerance``; the step gets the rest, with the
+       quarter of the target ``SAFETY * tolerance`` (and then to at least
+       2 x ``ASYMPTOTIC_ELEMENTS``, whose mesh partner is half of them, the cheap
+       one; see :func:`mesh_partner_elements`); the step gets the rest, with the
        measured order (at least ``SIZING_ORDER``). Settings beyond the run-size limits
        are refused here, before the sized run, with one line. A further refinement on
-       the same mesh is a power of 2 of the last step.
+       the same mesh is a power of 2 of the last step (at least 2). A reduced
+       model's modes: :func:`_more_modes`.
     3. The sized run and its estimate from coarser-step runs of it
        (:func:`_sized_estimates`). On the last run's mesh: Richardson with the last
        run (and the order measured if the run a step ratio coarser again was made,
@@ -727,7 +777,6 @@ def simulate_to_tolerance(
         if not met and pilot.complete and {"step2", "mesh"} <= set(results):
             errors = _pilot_estimates(pilot, comp, results)
             previous = pilot
-            last_mode_added = None  # and the modes estimate before it
             for round_ in range(MAX_SIZED_RUNS):
                 # 2. sizing: the mesh only if it takes more than a quarter of the target
                 n1, modes1 = n, modes
@@ -741,23 +790,16 @@ def simulate_to_tolerance(
                         for k, s in scales.items()
                     )
                     n1 = math.ceil(n * min(max(mesh_factor, 1.0), MAX_MESH_REFINEMENT))
+                    if n1 > n:
+                        # a refined mesh of at least 20: its mesh partner is then n1 / 2
+                        # (a quarter of the run's cost) instead of 2 n1 (the run's cost)
+                        n1 = max(n1, 2 * ASYMPTOTIC_ELEMENTS)
                 if reduced and math.isfinite(est["modes"]) and est["modes"] > 0.25 * target:
                     # (a nan/inf modes estimate: no further mode on this mesh to compare)
-                    # a bending mode, unless the last one added cut the modes estimate by
-                    # less than a fifth: then the axial truncation dominates (without
-                    # axial modes it is most of the error once a few bending modes are
-                    # kept), and an axial mode is added (its axial frequency is then
-                    # resolved by the time step's sizing)
-                    bending, axial = modes
-                    if (
-                        last_mode_added is not None
-                        and last_mode_added[0] == "bending"
-                        and est["modes"] > 0.8 * last_mode_added[1]
-                    ):
-                        modes1, last_mode_added = (bending, axial + 1), ("axial", est["modes"])
-                    else:
-                        modes1 = (bending + 1, axial)
-                        last_mode_added = ("bending", est["modes"])
+                    history = [
+                        ((r["modes"], r["axial_modes"]), r["mode_error"]) for r in report.rounds
+                    ]
+                    modes1 = _more_modes(modes, history, 0.25 * target)
                 kept_modes = est["modes"] if reduced and modes1 == modes else 0.0
                 share_time = max(target - mesh_left - kept_modes, 0.25 * target)
                 factor = optimistic = 1.0
@@ -768,13 +810,14 @@ def simulate_to_tolerance(
                     # with the scheme's order 2: a refusal must not be the sizing's caution
                     optimistic = max(optimistic, (e_t / share_time) ** 0.5)
                 same_mesh = n1 == n and modes1 == modes
-                if round_ > 0:
-                    # a further refinement must be one Richardson can measure; on the
-                    # same mesh, a power of 2 of the last step, so that the last run and
-                    # its 2h companion are the new run's 2h and 4h companions
+                if round_ > 0 and same_mesh:
+                    # a further refinement on the same mesh must be one Richardson can
+                    # measure: a power of 2 of the last step, so that the last run and
+                    # its 2h companion are the new run's 2h and 4h companions (a new
+                    # mesh or new modes get companions of their own, and the step
+                    # only what its share asks)
                     factor = max(factor, REFINEMENT_RATIO)
-                    if same_mesh:
-                        factor = 2.0 ** math.ceil(math.log2(factor) * (1.0 - 1e-12))
+                    factor = 2.0 ** math.ceil(math.log2(factor) * (1.0 - 1e-12))
                 refuse_if_too_big(h / optimistic, n * max(mesh_factor, 1.0), est["total"])
                 # on a new mesh, a multiple of 4 steps: the companions at 2 h1 and 4 h1
                 # then divide the run too
@@ -814,9 +857,7 @@ def simulate_to_tolerance(
                         # asymptotic range; 5 against 10 put the mesh error of 10 on the
                         # horizontal release paid out at 4.5 times the true one)
                         partner_h = 2.0 * h1
-                        n_mesh = max(n1 // 2, 1)
-                        if n_mesh < ASYMPTOTIC_ELEMENTS:
-                            n_mesh = 2 * n1
+                        n_mesh = mesh_partner_elements(n1)
                         partner = lean(partner_h, n1, modes1)
                         coarser = lean(2.0 * partner_h, n1, modes1)
                         mesh_partner = lean(partner_h, n_mesh, modes1)

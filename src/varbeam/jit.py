@@ -47,8 +47,13 @@ if hasattr(CPUTargetOptions, "_nrt"):
     KERNEL_OPTIONS["_nrt"] = False
 
 _PACKAGE = Path(__file__).resolve().parent
+# (model/profiles.py: its closed-form profiles are compiled into the kernels)
 _KERNEL_SOURCES = sorted(
-    [*(_PACKAGE / "formulation").rglob("*.py"), *(_PACKAGE / "integrate").rglob("*.py")]
+    [
+        *(_PACKAGE / "formulation").rglob("*.py"),
+        *(_PACKAGE / "integrate").rglob("*.py"),
+        _PACKAGE / "model" / "profiles.py",
+    ]
 )
 
 #: Hash of every source file that holds kernels (frozen into the compiled code).

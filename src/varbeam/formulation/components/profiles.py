@@ -18,7 +18,12 @@ import numpy as np
 
 from ...jit import kernel
 from ...model import ConstantRate, SmoothRamp, SpinUp, Tabulated
-from ...model.profiles import Profile
+from ...model.profiles import (
+    Profile,
+    constant_rate_state,
+    smooth_ramp_state,
+    spin_up_state,
+)
 
 __all__ = ["ProfileSet", "encode_profiles", "profile_eval"]
 
@@ -113,6 +118,12 @@ def encode_profiles(profiles: Sequence[Profile]) -> ProfileSet:
     )
 
 
+# the closed-form profiles' formulas, compiled from the model's own functions
+_constant_rate = kernel(inline=True)(constant_rate_state)
+_smooth_ramp = kernel(inline=True)(smooth_ramp_state)
+_spin_up = kernel(inline=True)(spin_up_state)
+
+
 @kernel(inline=True)
 def _piecewise_eval(
     x: np.ndarray, c: np.ndarray, x0: int, nx: int, c0: int, k: int, t: float
@@ -171,32 +182,14 @@ def profile_eval(ps: ProfileSet, j: int, t: float) -> tuple[float, float, float,
     kind = ps.kinds[j]
     par = ps.par[j]
     if kind == CONSTANT:
-        return par[0] + par[1] * t, par[1], 0.0, True
+        f, df, ddf = _constant_rate(par[0], par[1], t)
+        return f, df, ddf, True
     if kind == RAMP:
-        initial, target, duration, start = par[0], par[1], par[2], par[3]
-        tau = (t - start) / duration
-        if tau <= 0.0:
-            s, ds, dds = 0.0, 0.0, 0.0
-        elif tau >= 1.0:
-            s, ds, dds = 1.0, 0.0, 0.0
-        else:
-            t2 = tau * tau
-            s = t2 * tau * (10.0 - 15.0 * tau + 6.0 * t2)
-            ds = 30.0 * t2 * (1.0 - tau) ** 2.0
-            dds = 60.0 * tau * (1.0 - tau) * (1.0 - 2.0 * tau)
-        delta = target - initial
-        return initial + delta * s, delta * ds / duration, delta * dds / duration**2.0, True
+        f, df, ddf = _smooth_ramp(par[0], par[1], par[2], par[3], t)
+        return f, df, ddf, True
     if kind == SPINUP:
-        initial, w, big_t = par[0], par[1], par[2]
-        if t >= big_t:
-            return initial + w * (t - 0.5 * big_t), w, 0.0, True
-        if t <= 0.0:
-            return initial, 0.0, 0.0, True
-        k = 2.0 * math.pi / big_t
-        theta = initial + (w / big_t) * (0.5 * t * t + (math.cos(k * t) - 1.0) / k**2.0)
-        rate = (w / big_t) * (t - math.sin(k * t) / k)
-        acc = (w / big_t) * (1.0 - math.cos(k * t))
-        return theta, rate, acc, True
+        f, df, ddf = _spin_up(par[0], par[1], par[2], t)
+        return f, df, ddf, True
     # TABLE
     t_first, t_last = par[0], par[1]
     eps = 1e-12 * max(1.0, abs(t_last))
