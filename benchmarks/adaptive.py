@@ -31,6 +31,7 @@ factor 3 of the achieved error.
 
 from __future__ import annotations
 
+import math
 import warnings
 
 from varbeam import modified
@@ -38,7 +39,7 @@ from varbeam.accuracy import COMPANION_SERIES, companion_settings, estimate_erro
 from varbeam.scenario import load_scenario
 
 from .common import Context, fmt_m, fmt_s, log, print_table
-from .tolerance import CASES, SERIES, _error, cheapest
+from .tolerance import CASES, _error, cheapest
 from .tolerance import _timed as _timed_run
 
 CASE = "adaptive"
@@ -51,16 +52,22 @@ QUICK_REFERENCE_STEP = 1e-5
 
 
 def _timed(scenario):
-    return _timed_run(scenario, series=SERIES)
+    # every run of the case computes the same series: those the estimate needs (which
+    # include the error measure's), so that the fixed and adaptive runs do equal work
+    return _timed_run(scenario, series=COMPANION_SERIES)
 
 
 def _time_step_estimate(scenario, result, longest: float) -> tuple[float, float]:
     """The run's estimated time-step error, max(tip position, theta x L_max) (m), and
     the wall time of its companion (s); the error measure is the one of ``_error``."""
     comp = companion_settings(scenario)
-    companion, wall = _timed_run(comp.runs["step2"], series=COMPANION_SERIES)
+    companion, wall = _timed(comp.runs["step2"])
     by = {e.output: e for e in estimate_errors(result, comp, {"step2": companion})}
     return max(by["tip_position"].time_step, by["theta"].time_step * longest), wall
+
+
+def _ratio(a: float, b: float) -> float:
+    return a / b if b > 0.0 else math.inf
 
 
 def run(ctx: Context) -> None:
@@ -91,8 +98,7 @@ def run(ctx: Context) -> None:
             adaptive = modified(
                 sc, {"solver.adaptive": True, "solver.rtol": 0.0, "solver.atol": tol}
             )
-            # (the series the estimate needs: a few more than the fixed runs compute)
-            res, wall = _timed_run(adaptive, series=COMPANION_SERIES)
+            res, wall = _timed(adaptive)
             estimated, estimate_wall = _time_step_estimate(adaptive, res, longest)
             attrs = res.dataset.attrs
             steps, rejected = attrs["steps"], attrs["rejected_steps"]
@@ -130,7 +136,7 @@ def run(ctx: Context) -> None:
                     fmt_m(achieved),
                     f"{achieved / tol:.2f}",
                     fmt_m(estimated),
-                    f"{estimated / achieved:.2f}",
+                    f"{_ratio(estimated, achieved):.2f}",
                     f"{steps}",
                     f"{share:.1%}",
                     fmt_s(wall),
@@ -164,7 +170,7 @@ def run(ctx: Context) -> None:
                 # honest: neither an under- nor an over-estimate by more than 3
                 ctx.target(
                     f"adaptive: {label}, {tol:g} m estimate / achieved",
-                    max(estimated / achieved, achieved / estimated),
+                    max(_ratio(estimated, achieved), _ratio(achieved, estimated)),
                     3.0,
                     "x (either way)",
                 )

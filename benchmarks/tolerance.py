@@ -34,10 +34,11 @@ For each tolerance:
   grid (lean runs of the estimate's series, timed too); passing is its acceptance
   rule (:func:`varbeam.accuracy._within`). Its wall with the check, set against the
   cheapest fixed settings reaching *its* achieved error, is the ratio of a method that
-  guessed right the first time (no pilot, no second run). The lowest such ratio over
-  every passing setting bounds what any method that checks its estimate this way can
-  reach on the grid; it is lowest on the finest settings, whose error no cheaper
-  setting reaches (there the ratio is 1 + the check's share, whatever the cost).
+  guessed right the first time (no pilot, no second run). A finer passing setting
+  costs more but can have a lower ratio, because it over-delivers: where no cheaper
+  setting reaches its error (the finest settings of the grid) the ratio is just 1 +
+  the check's share. The lowest ratio of any passing setting is printed with its
+  wall: what a ratio near 2 costs.
 
 Targets (issue 13): the tolerance run within 2x of the cheapest fixed settings' time
 and the achieved error within the tolerance on every case.
@@ -129,6 +130,8 @@ def verified_settings(
         if any(f is None for f in found):
             continue
         (w2, step2), (w4, step4), (wm, mesh) = found
+        if not all(run.complete for run in (result, step2, step4, mesh)):
+            continue  # (the tolerance mode uses complete runs only)
         estimates, _ = _sized_estimates(
             result,
             step2,
@@ -219,28 +222,30 @@ def run(ctx: Context) -> None:
             passing = [v for v in checkable if _within(v["parts"], tol)]
             verified = min(passing, key=lambda v: v["checked_wall"]) if passing else None
             at_its_error = None if verified is None else cheapest(fixed, verified["error"])
-            lower_bound = None
+            lowest_ratio = None
             if verified is not None:
                 ratio_verified = verified["checked_wall"] / at_its_error[0]
-                lower_bound, lowest = min(
+                lowest_ratio, lowest = min(
                     (
                         (v["checked_wall"] / cheapest(fixed, v["error"])[0], i)
                         for i, v in enumerate(passing)
                     ),
                 )
                 lowest = passing[lowest]
+                over = "" if verified["error"] <= tol else " (its error exceeds tol)"
                 verified_rows.append(
                     (
                         label,
                         f"{tol:g}",
                         f"h {verified['h']:.3g}, n {verified['n']}",
                         fmt_m(verified["parts"]["time_step"] + verified["parts"]["mesh"]),
-                        fmt_m(verified["error"]),
+                        fmt_m(verified["error"]) + over,
                         fmt_s(verified["wall"]),
                         fmt_s(verified["checked_wall"]),
                         f"h {at_its_error[2]:.3g}, n {at_its_error[3]}: {fmt_s(at_its_error[0])}",
                         f"{ratio_verified:.1f}",
-                        f"{lower_bound:.1f} (h {lowest['h']:.3g}, n {lowest['n']})",
+                        f"{lowest_ratio:.1f} (h {lowest['h']:.3g}, n {lowest['n']}: "
+                        f"{fmt_s(lowest['checked_wall'])})",
                         f"{wall / verified['checked_wall']:.1f}",
                     )
                 )
@@ -271,7 +276,7 @@ def run(ctx: Context) -> None:
                 if verified is None
                 else verified["checked_wall"],
                 verified_ratio=None if verified is None else ratio_verified,
-                verified_ratio_lower_bound=lower_bound,
+                verified_lowest_ratio=lowest_ratio,
             )
             rows.append(
                 (
@@ -340,7 +345,7 @@ def run(ctx: Context) -> None:
             "with check",
             "cheapest fixed at its error",
             "ratio",
-            "lowest ratio (setting)",
+            "lowest ratio (setting: wall with check)",
             "tolerance / verified",
         ),
         verified_rows,

@@ -368,9 +368,10 @@ MAX_MESH_REFINEMENT = 4.0
 #: time-step estimate from the previous run (Richardson with that ratio); closer, it
 #: gets companions.
 MIN_RICHARDSON_RATIO = 1.5
-#: A further refinement halves the step at least: Richardson with a ratio r divides the
-#: difference by r^p - 1, so a small ratio turns the noise of pre-asymptotic differences
-#: (the high modes the step starts to resolve) into a large estimate.
+#: A further refinement on the same mesh and modes halves the step at least: Richardson
+#: with a ratio r divides the difference by r^p - 1, so a small ratio turns the noise of
+#: pre-asymptotic differences (the high modes the step starts to resolve) into a large
+#: estimate (a new mesh or new modes get companions of their own).
 REFINEMENT_RATIO = 2.0
 #: Most bending modes one sizing step of a reduced model adds.
 MAX_MODES_ADDED = 4
@@ -796,8 +797,12 @@ def simulate_to_tolerance(
                         n1 = max(n1, 2 * ASYMPTOTIC_ELEMENTS)
                 if reduced and math.isfinite(est["modes"]) and est["modes"] > 0.25 * target:
                     # (a nan/inf modes estimate: no further mode on this mesh to compare)
+                    # (rounds on other meshes too: the low modes' truncation is the
+                    # beam's, not the mesh's; a nan or inf estimate measures nothing)
                     history = [
-                        ((r["modes"], r["axial_modes"]), r["mode_error"]) for r in report.rounds
+                        ((r["modes"], r["axial_modes"]), r["mode_error"])
+                        for r in report.rounds
+                        if math.isfinite(r["mode_error"])
                     ]
                     modes1 = _more_modes(modes, history, 0.25 * target)
                 kept_modes = est["modes"] if reduced and modes1 == modes else 0.0
@@ -824,14 +829,24 @@ def simulate_to_tolerance(
                 h1 = _round_step(h / min(factor, MAX_REFINEMENT), t_end, 1 if same_mesh else 4)
                 refuse_if_too_big(h1, n1, est["total"])  # the settings actually run
                 # 3. the sized run
-                sized_sc = settings(h1, n1, modes1)
-                say("sized run" if round_ == 0 else "refined run", h1, n1, modes1)
-                try:
-                    result = _not_interrupted(simulate(sized_sc))
-                except ScenarioError:
-                    if modes1 == modes:
-                        raise
-                    break  # one more mode than this mesh has: stop with the last run
+                # (more bending modes than the mesh has are refused: then one more, and
+                # if that is refused too, the last run stands)
+                tried = [modes1]
+                if modes1 != modes and modes1[0] > modes[0] + 1:
+                    tried.append((modes[0] + 1, modes1[1]))
+                result = None
+                for modes1 in tried:
+                    sized_sc = settings(h1, n1, modes1)
+                    say("sized run" if round_ == 0 else "refined run", h1, n1, modes1)
+                    try:
+                        result = _not_interrupted(simulate(sized_sc))
+                        break
+                    except ScenarioError:
+                        if modes1 == modes:
+                            raise
+                if result is None:
+                    result = previous
+                    break
                 report.runs += 1
                 made[key(h1, n1, modes1)] = result
                 ratio = h / h1

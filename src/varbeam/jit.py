@@ -47,12 +47,12 @@ if hasattr(CPUTargetOptions, "_nrt"):
     KERNEL_OPTIONS["_nrt"] = False
 
 _PACKAGE = Path(__file__).resolve().parent
-# (model/profiles.py: its closed-form profiles are compiled into the kernels)
+# (model/profile_formulas.py: the closed-form profiles' formulas, compiled into them)
 _KERNEL_SOURCES = sorted(
     [
         *(_PACKAGE / "formulation").rglob("*.py"),
         *(_PACKAGE / "integrate").rglob("*.py"),
-        _PACKAGE / "model" / "profiles.py",
+        _PACKAGE / "model" / "profile_formulas.py",
     ]
 )
 

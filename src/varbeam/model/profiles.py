@@ -6,19 +6,19 @@ angle through theta, dtheta/dt and d2theta/dt2, so every profile must be at leas
 twice differentiable where it is used.
 
 The classes here describe the motion only; they know nothing of beams. The formulas
-of the closed-form profiles are the functions ``*_state`` below, plain arithmetic on
-floats: the compiled kernels (:mod:`varbeam.formulation.components.profiles`) compile
-these same functions, so that each formula is written once.
+of the closed-form profiles are in :mod:`varbeam.model.profile_formulas`, which the
+compiled kernels compile too, so that each formula is written once.
 """
 
 from __future__ import annotations
 
-import math
 from abc import ABC, abstractmethod
 from collections.abc import Callable
 from dataclasses import dataclass, field
 
 import numpy as np
+
+from .profile_formulas import constant_rate_state, smooth_ramp_state, spin_up_state
 
 __all__ = [
     "INTERPOLATIONS",
@@ -91,49 +91,6 @@ class ConstantRate(Profile):
 
     def extrema_candidates(self, t_start: float, t_end: float) -> np.ndarray:
         return np.array([t_start, t_end])
-
-
-def constant_rate_state(initial: float, rate: float, t: float) -> tuple[float, float, float]:
-    """(f, f', f'') of f(t) = initial + rate t (see :class:`ConstantRate`)."""
-    return initial + rate * t, rate, 0.0
-
-
-def smooth_ramp_state(
-    initial: float, target: float, duration: float, start: float, t: float
-) -> tuple[float, float, float]:
-    """(f, f', f'') of the quintic ramp of :class:`SmoothRamp` at t (s).
-
-    s(tau) = 10 tau^3 - 15 tau^4 + 6 tau^5 has s' = 30 tau^2 (1 - tau)^2 and
-    s'' = 60 tau (1 - tau)(1 - 2 tau), both zero at tau = 0 and 1.
-    """
-    tau = (t - start) / duration
-    if tau <= 0.0:
-        s, ds, dds = 0.0, 0.0, 0.0
-    elif tau >= 1.0:
-        s, ds, dds = 1.0, 0.0, 0.0
-    else:
-        t2 = tau * tau
-        s = t2 * tau * (10.0 - 15.0 * tau + 6.0 * t2)
-        ds = 30.0 * t2 * (1.0 - tau) ** 2.0
-        dds = 60.0 * tau * (1.0 - tau) * (1.0 - 2.0 * tau)
-    delta = target - initial
-    return initial + delta * s, delta * ds / duration, delta * dds / duration**2.0
-
-
-def spin_up_state(
-    initial: float, final_rate: float, duration: float, t: float
-) -> tuple[float, float, float]:
-    """(theta, theta', theta'') of the spin-up of :class:`SpinUp` at t (s)."""
-    w, big_t = final_rate, duration
-    if t >= big_t:
-        return initial + w * (t - 0.5 * big_t), w, 0.0
-    if t <= 0.0:
-        return initial, 0.0, 0.0
-    k = 2.0 * math.pi / big_t
-    theta = initial + (w / big_t) * (0.5 * t * t + (math.cos(k * t) - 1.0) / k**2.0)
-    rate = (w / big_t) * (t - math.sin(k * t) / k)
-    acc = (w / big_t) * (1.0 - math.cos(k * t))
-    return theta, rate, acc
 
 
 @dataclass(frozen=True)

@@ -18,12 +18,8 @@ import numpy as np
 
 from ...jit import kernel
 from ...model import ConstantRate, SmoothRamp, SpinUp, Tabulated
-from ...model.profiles import (
-    Profile,
-    constant_rate_state,
-    smooth_ramp_state,
-    spin_up_state,
-)
+from ...model.profile_formulas import constant_rate_state, smooth_ramp_state, spin_up_state
+from ...model.profiles import Profile
 
 __all__ = ["ProfileSet", "encode_profiles", "profile_eval"]
 
