@@ -85,6 +85,16 @@ def _series(result: SimulationResult, name: str) -> np.ndarray:
     return ds[name].values
 
 
+def _observed_order(fine: float, coarse: float, ratio: float, default: float) -> float:
+    """The time order from the differences of three runs whose steps grow by ``ratio``:
+    log_ratio(coarse / fine) clipped to :data:`TIME_ORDER_RANGE` (``fine`` = max|y_rh -
+    y_h|, ``coarse`` = max|y_r2h - y_rh|); ``default`` where a difference is zero."""
+    if not (fine > 0.0 and coarse > 0.0):
+        return default
+    lo, hi = TIME_ORDER_RANGE
+    return min(max(math.log(coarse / fine) / math.log(ratio), lo), hi)
+
+
 def _signed_difference(a: SimulationResult, b: SimulationResult, name: str) -> np.ndarray:
     """a - b over the common output times, shape (k,) or (k, 2) (2-vectors)."""
     ta, tb = a.dataset["time"].values, b.dataset["time"].values
@@ -218,7 +228,7 @@ def estimate_errors(
 ) -> list[ErrorEstimate]:
     """Error estimates of ``main`` from its companions' results (see the module docstring)."""
     out = []
-    lo, hi = TIME_ORDER_RANGE
+    lo = TIME_ORDER_RANGE[0]
     ratio = comp.elements / comp.mesh_elements
     for name, (unit, _, mesh_order) in ESTIMATED.items():
         parts = []  # signed error series per source, for the total
@@ -228,11 +238,9 @@ def estimate_errors(
             # y_h - y = C h^p gives y_2h - y_h = (2^p - 1) C h^p: the error of y_h, signed
             # like the mesh's and the modes' (so that the total adds them correctly)
             d1 = _signed_difference(results["step2"], main, name)
-            m1 = _magnitude(d1)
             if "step4" in results:
                 m2 = _difference(results["step2"], results["step4"], name)
-                if m1 > 0.0 and m2 > 0.0:
-                    p = min(max(math.log2(m2 / m1), lo), hi)
+                p = _observed_order(_magnitude(d1), m2, 2.0, p)
             series = d1 / (2.0**p - 1.0)
             e_time = _magnitude(series)
             parts.append(series)
@@ -453,15 +461,13 @@ def _pilot_estimates(
     results: dict[str, SimulationResult],
 ) -> dict[str, dict[str, np.ndarray | float]]:
     """Signed error series of the pilot per output and source, with the time order."""
-    lo, hi = TIME_ORDER_RANGE
     out = {}
     for name, (_, _, mesh_order) in ESTIMATED.items():
         d1 = _signed_difference(results["step2"], pilot, name)  # (2^p - 1) e_h
-        m1, p = _magnitude(d1), lo
+        p = TIME_ORDER_RANGE[0]
         if "step4" in results:
             m2 = _difference(results["step2"], results["step4"], name)
-            if m1 > 0.0 and m2 > 0.0:
-                p = min(max(math.log2(m2 / m1), lo), hi)
+            p = _observed_order(_magnitude(d1), m2, 2.0, p)
         entry: dict[str, np.ndarray | float] = {"time": d1 / (2.0**p - 1.0), "order": p}
         dm = _signed_difference(pilot, results["mesh"], name)
         r = comp.mesh_elements / comp.elements
@@ -515,17 +521,14 @@ def _sized_estimates(
     (the run's mesh is that of those errors). Returns the estimates and the run's
     error series (in the form of :func:`_pilot_estimates`).
     """
-    lo, hi = TIME_ORDER_RANGE
     out, series_out = [], {}
     for name, (unit, _, mesh_order) in ESTIMATED.items():
         entry = errors[name]
         p = float(entry["order"])
         diff = _signed_difference(step_partner, final, name)
         if step_partner_coarser is not None:
-            m1 = _magnitude(diff)
             m2 = _difference(step_partner_coarser, step_partner, name)
-            if m1 > 0.0 and m2 > 0.0:
-                p = min(max(math.log(m2 / m1) / math.log(step_ratio), lo), hi)
+            p = _observed_order(_magnitude(diff), m2, step_ratio, p)
         lengths = [diff.shape[0]]
         if mesh_partner is not None:
             reference = final if mesh_reference is None else mesh_reference
@@ -866,11 +869,8 @@ def simulate_to_tolerance(
                         # the step resolves) and a mesh of n1 / 2 at 2 h1, compared with
                         # the 2 h1 run (the last run's mesh estimate is too far from the
                         # asymptotic range to be scaled to n1; the mesh error barely
-                        # depends on the step, and at 2 h1 the pair costs half as much)
-                        # (below 2 x ASYMPTOTIC_ELEMENTS the mesh partner is the finer
-                        # 2 n1: a pair with fewer than 10 elements is outside the
-                        # asymptotic range; 5 against 10 put the mesh error of 10 on the
-                        # horizontal release paid out at 4.5 times the true one)
+                        # depends on the step, and at 2 h1 the pair costs half as much;
+                        # the partner's size: mesh_partner_elements)
                         partner_h = 2.0 * h1
                         n_mesh = mesh_partner_elements(n1)
                         partner = lean(partner_h, n1, modes1)
