@@ -8,11 +8,13 @@ One abstract :class:`Stepper` (:mod:`.base`), one method per module
 from varbeam.integrate.base import IntegratorStats, StepFailure, Stepper, StopIntegration
 from varbeam.integrate.driver import Observer, RawSolution, integrate
 from varbeam.integrate.generalized_alpha import GeneralizedAlpha, GeneralizedAlphaOptions
+from varbeam.integrate.interrupt import InterruptFlag
 
 __all__ = [
     "GeneralizedAlpha",
     "GeneralizedAlphaOptions",
     "IntegratorStats",
+    "InterruptFlag",
     "MinimalRadau",
     "Observer",
     "RadauOptions",

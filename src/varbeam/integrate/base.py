@@ -14,7 +14,9 @@ A :class:`Stepper` advances the state of an
 * :meth:`Stepper.interpolate` evaluates the state anywhere within the last step;
 * :meth:`Stepper.advance` takes steps until a time is passed and returns the
   samples at requested times on the way (a compiled method overrides it to run many
-  steps per call, with the same result);
+  steps per call, with the same result); it also returns early, at an accepted
+  step, once its wall budget is spent or an interrupt flag is set
+  (:mod:`.interrupt`), which changes where a call ends, never the steps;
 * :attr:`Stepper.stats` counts steps, rejections, Newton iterations and the
   residual and Jacobian evaluations: the counters belong to the stepper.
 
@@ -25,12 +27,18 @@ bookkeeping.
 
 from __future__ import annotations
 
+import math
+import time
 from abc import ABC, abstractmethod
 from dataclasses import asdict, dataclass
+from typing import TYPE_CHECKING
 
 import numpy as np
 
 from varbeam.assembly.system import AssembledSystem
+
+if TYPE_CHECKING:
+    from varbeam.integrate.interrupt import InterruptFlag
 
 __all__ = ["IntegratorStats", "StepFailure", "Stepper", "StopIntegration", "reached"]
 
@@ -130,7 +138,14 @@ class Stepper(ABC):
             self.status = "failed"
             raise
 
-    def advance(self, t_stop: float, t_end: float, sample_times: np.ndarray) -> list[Sample]:
+    def advance(
+        self,
+        t_stop: float,
+        t_end: float,
+        sample_times: np.ndarray,
+        wall_budget: float = math.inf,
+        interrupt: InterruptFlag | None = None,
+    ) -> list[Sample]:
         """Take steps until ``self.t >= t_stop`` without passing ``t_end``.
 
         Parameters
@@ -142,6 +157,12 @@ class Stepper(ABC):
         sample_times : ndarray
             Increasing times (s) > the current time; the state is sampled at every
             one of them that the steps pass.
+        wall_budget : float
+            Also return after the first accepted step that ends this many seconds of
+            wall time after the call began (t may then be short of ``t_stop``).
+        interrupt : InterruptFlag, optional
+            Also return (at the last accepted step) once it is set; a compiled method
+            also returns when any signal arrives, its step in progress abandoned.
 
         Returns
         -------
@@ -152,7 +173,10 @@ class Stepper(ABC):
         """
         samples: list[Sample] = []
         k = 0
+        deadline = time.monotonic() + wall_budget
         while not reached(self.t, t_stop):
+            if interrupt is not None and interrupt.is_set:
+                break
             try:
                 self.step(t_end)
             except StepFailure as exc:
@@ -166,6 +190,8 @@ class Stepper(ABC):
                 exc = StepFailure(f"the state became non-finite at t = {self.t:.6g} s")
                 exc.samples = samples  # type: ignore[attr-defined]
                 raise exc
+            if time.monotonic() > deadline:
+                break
         return samples
 
     def state_dict(self) -> dict[str, np.ndarray]:

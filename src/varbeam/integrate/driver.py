@@ -4,6 +4,14 @@ The driver owns everything that is not the method: output times, progress
 reporting, the wall-clock measurement of the time loop, and what happens when a
 step fails or the user interrupts (the samples computed so far are kept and the
 solution is marked incomplete, with the reason).
+
+An interrupt is a flag (:class:`~.interrupt.InterruptFlag`: SIGINT and SIGTERM set
+it), checked between chunks; the stepper returns early when it is set or when its
+wall budget (``wall_chunk``) is spent, so a chunk of slow steps still comes back to
+the driver (progress, the partial file, the flag) after every accepted step, and a
+compiled stepper returns within a Newton attempt of a signal. The run then ends at
+the last accepted step, every output time up to it sampled: the state there is the
+checkpoint a resumed run continues from.
 """
 
 from __future__ import annotations
@@ -16,6 +24,7 @@ from typing import Protocol
 import numpy as np
 
 from varbeam.integrate.base import IntegratorStats, StepFailure, Stepper, StopIntegration, reached
+from varbeam.integrate.interrupt import InterruptFlag
 
 __all__ = ["Observer", "RawSolution", "integrate"]
 
@@ -146,6 +155,7 @@ def integrate(
     observers: Sequence[Observer] = (),
     previous: RawSolution | None = None,
     wall_chunk: float = 0.1,
+    interrupt: InterruptFlag | None = None,
 ) -> RawSolution:
     """Advance ``stepper`` to ``t_end`` and sample the state at ``output_times``.
 
@@ -170,14 +180,21 @@ def integrate(
         Samples already computed by an earlier, interrupted part of this run
         (resume): they are prepended, and their wall time added.
     wall_chunk : float
-        Target wall time of a chunk (s) for the adaptive chunk.
+        Target wall time of a chunk (s) for the adaptive chunk, and the wall budget
+        of one call of the stepper (it returns after the first step past it).
+    interrupt : InterruptFlag, optional
+        An active flag: once set (SIGINT, SIGTERM) the run ends at the last accepted
+        step with ``message`` "interrupted by SIG... at t = ... s", and a
+        KeyboardInterrupt (a second signal) propagates. Without one, a
+        KeyboardInterrupt ends the run the same way, if it did not land where the
+        samples of a chunk were lost (then the solution is not ``resumable``).
 
     Returns
     -------
     RawSolution
         Samples up to the last time reached; ``complete`` is False if a step
         failed, the state became non-finite, an observer stopped the run or the
-        user interrupted it.
+        user interrupted it (``message`` then starts with "interrupted").
     """
     system = stepper.system
     stats0 = stepper.stats
@@ -210,6 +227,10 @@ def integrate(
     stepper.advance(stepper.t, t_end, out_t[:0])
     try:
         while complete and not reached(stepper.t, t_end):
+            if interrupt is not None and interrupt.is_set:
+                complete = False
+                message = f"interrupted by {interrupt.name} at t = {stepper.t:.6g} s"
+                break
             t_stop = min(t_end, stepper.t + chunk)
             for obs in observers:
                 stop = obs.next_stop(stepper.t)
@@ -218,7 +239,7 @@ def integrate(
             k0 = k
             tic = _time.perf_counter()
             try:
-                got = stepper.advance(t_stop, t_end, out_t[k:])
+                got = stepper.advance(t_stop, t_end, out_t[k:], wall_chunk, interrupt)
             finally:
                 elapsed = _time.perf_counter() - tic
                 wall += elapsed  # the time loop only: observers and progress are not counted
@@ -253,7 +274,12 @@ def integrate(
         samples.extend(got)
         k += len(got)
     except KeyboardInterrupt:
+        if interrupt is not None and interrupt.active:
+            raise  # a second signal: abort at once (the partial file is what is left)
         complete, message = False, f"interrupted at t = {stepper.t:.6g} s"
+        # it may land after a call of the stepper and before its samples were kept:
+        # the state is then past the samples, and there is nothing to continue from
+        resumable = not (k < out_t.size and out_t[k] <= stepper.t + 1e-12)
     nq, nc = system.n_coordinates, system.n_multipliers
     times = out_t[: len(samples)]
     if samples:

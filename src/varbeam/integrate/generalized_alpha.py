@@ -66,6 +66,15 @@ from varbeam.assembly.system import (
 )
 from varbeam.discretisation.linalg import SOLVE_OK, SOLVE_SINGULAR
 from varbeam.integrate.base import IntegratorStats, Sample, StepFailure, Stepper
+from varbeam.integrate.interrupt import (
+    W_DEADLINE,
+    W_FD,
+    W_NOW,
+    InterruptFlag,
+    clock,
+    new_watch,
+    signal_arrived,
+)
 from varbeam.jit import ensure_fresh, kernel
 
 __all__ = [
@@ -83,6 +92,8 @@ ROUND_OFF_FLOOR = 100.0
 # status codes of the compiled loop
 _OK, _BUFFER_FULL, _NEWTON_FAILED, _NOTHING_LEFT, _NONFINITE = 0, 1, 2, 3, 4
 _LENGTH_UNDEFINED, _SUPPORT_UNDEFINED = 5, 6
+# a signal arrived (the step in progress abandoned: the state is the last accepted step)
+_SIGNALLED = 7
 # AlphaState.clock slots
 _T, _H, _LAST_H, _T_PREVIOUS, _SMALLEST, _LARGEST, _LAST_RATIO, _BACK_H = range(8)
 _CLOCK_SLOTS = 8
@@ -566,8 +577,15 @@ def _step(
     scratch: np.ndarray,
     t_limit: float,
     info: np.ndarray,
+    watch: np.ndarray,
+    inbox: np.ndarray,
 ) -> int:
-    """One accepted step ending at or before t_limit, or a failure status."""
+    """One accepted step ending at or before t_limit, or a failure status.
+
+    Before every attempt (the first, and each retry after a halving) it looks for a
+    signal (:func:`~varbeam.integrate.interrupt.signal_arrived`): then it returns
+    _SIGNALLED with the state and the counters as they were at the last accepted step.
+    """
     nq = cs.layout.n_coordinates
     nc = cs.layout.n_multipliers
     am, af = fo[_AM], fo[_AF]
@@ -585,7 +603,18 @@ def _step(
     if remaining - h < 1e-12 * _py_max(1.0, abs(t_limit)):
         h = remaining
     halvings = 0
+    # the counters of the last accepted step, put back if a signal abandons this one
+    rejected0, newton0, fails0 = counts[_REJECTED], counts[_NEWTON_IT], counts[_NEWTON_FAIL]
+    factor0, residuals0, jacobians0 = counts[_FACTOR], counts[_RESIDUALS], counts[_JACOBIANS]
     while True:
+        if signal_arrived(watch, inbox):
+            counts[_REJECTED], counts[_NEWTON_IT], counts[_NEWTON_FAIL] = rejected0, newton0, fails0
+            counts[_FACTOR], counts[_RESIDUALS], counts[_JACOBIANS] = (
+                factor0,
+                residuals0,
+                jacobians0,
+            )
+            return _SIGNALLED
         _shifted_abar(fo, st, h, abar_s)
         converged, iterations, status = _attempt(cs, ws, fo, io, st, h, scratch)
         if status != _OK:
@@ -672,11 +701,16 @@ def _advance(
     samples: np.ndarray,
     resume: bool,
     info: np.ndarray,
+    watch: np.ndarray,
+    inbox: np.ndarray,
 ) -> tuple[int, int]:
     """Steps until t >= t_stop (never past t_end), sampling at ``times``.
 
     Returns (samples taken, status). With ``resume`` the sampling of the last accepted
-    step is completed first (after a _BUFFER_FULL return).
+    step is completed first (after a _BUFFER_FULL return). It also returns, with _OK
+    and t < t_stop, after the first accepted step whose last attempt began past the
+    monotonic time ``watch[W_DEADLINE]`` (s), and with _SIGNALLED when a signal
+    arrives (:func:`_step`).
     """
     k = 0
     pending = resume  # the last accepted step still has to be sampled
@@ -686,10 +720,12 @@ def _advance(
             k, status = _sample(st, times, samples, k)
             if status != _OK:
                 return k, status
+            if watch[W_NOW] > watch[W_DEADLINE]:  # (read at the step's last attempt)
+                return k, _OK
         # base.reached(t, t_stop), inlined: the same criterion as the driver's
         if not st.clock[_T] < t_stop - 1e-12 * _py_max(1.0, abs(t_stop)):
             return k, _OK
-        status = _step(cs, ws, fo, io, st, scratch, t_end, info)
+        status = _step(cs, ws, fo, io, st, scratch, t_end, info, watch, inbox)
         if status != _OK:
             return k, status
         pending = True
@@ -785,6 +821,7 @@ class GeneralizedAlpha(Stepper):
         )
         self._iopts = np.array([int(o.adaptive), o.max_newton, o.max_halvings], dtype=np.int64)
         self._scratch = np.zeros((6, max(nq, nc)))
+        self._watch, self._inbox = new_watch()
 
     # -- the state -----------------------------------------------------------
     @property
@@ -883,16 +920,43 @@ class GeneralizedAlpha(Stepper):
         bound = t_stop + 2.0 * h_max + 1e-9 * max(1.0, abs(t_stop))
         return min(times.size, int(np.searchsorted(times, bound, side="right")) + 1)
 
-    def advance(self, t_stop: float, t_end: float, sample_times: np.ndarray) -> list[Sample]:
+    def advance(
+        self,
+        t_stop: float,
+        t_end: float,
+        sample_times: np.ndarray,
+        wall_budget: float = math.inf,
+        interrupt: InterruptFlag | None = None,
+    ) -> list[Sample]:
         """Take steps until ``self.t >= t_stop`` without passing ``t_end`` (compiled).
 
-        Same contract as :meth:`Stepper.advance`.
+        Same contract as :meth:`Stepper.advance`; a signal is seen before every Newton
+        attempt (a step's first and every retry after a halving), through the wakeup
+        pipe of ``interrupt``.
         """
         if self.status != "running":
             raise StepFailure(f"the stepper has {self.status} at t = {self.t:.6g} s")
-        return self._run(t_stop, t_end, np.ascontiguousarray(sample_times, dtype=float))
+        times = np.ascontiguousarray(sample_times, dtype=float)
+        return self._run(t_stop, t_end, times, wall_budget, interrupt)
 
-    def _run(self, t_stop: float, t_end: float, times: np.ndarray) -> list[Sample]:
+    def _run(
+        self,
+        t_stop: float,
+        t_end: float,
+        times: np.ndarray,
+        wall_budget: float = math.inf,
+        interrupt: InterruptFlag | None = None,
+    ) -> list[Sample]:
+        # the pipe is named afresh at every call: a closed one is never read
+        watch = self._watch
+        watch[W_FD] = interrupt.fd if interrupt is not None else -1.0
+        watch[W_DEADLINE] = clock() + wall_budget
+        try:
+            return self._compiled_run(t_stop, t_end, times)
+        finally:
+            watch[W_FD] = -1.0
+
+    def _compiled_run(self, t_stop: float, t_end: float, times: np.ndarray) -> list[Sample]:
         cs = self._cs
         nq, nc = cs.layout.n_coordinates, cs.layout.n_multipliers
         info = np.zeros(3)
@@ -914,6 +978,8 @@ class GeneralizedAlpha(Stepper):
                 buffer,
                 resume,
                 info,
+                self._watch,
+                self._inbox,
             )
             for row in buffer[:k]:
                 samples.append((row[:nq], row[nq : 2 * nq], row[2 * nq : 3 * nq], row[3 * nq :]))
@@ -921,7 +987,7 @@ class GeneralizedAlpha(Stepper):
             if status != _BUFFER_FULL:
                 break
             resume = True
-        if status == _OK:
+        if status in (_OK, _SIGNALLED):
             return samples
         self.status = "failed"
         if status in (_LENGTH_UNDEFINED, _SUPPORT_UNDEFINED):

@@ -3,8 +3,10 @@
 During a run with an output file ``RUN.nc`` the :class:`RunRecorder` keeps a
 *partial* file ``RUN.nc.partial`` up to date: every ``flush_every`` seconds of wall
 time and at every checkpoint it rewrites it atomically (temporary file, then
-rename), so a crash, Ctrl-C or ``kill -9`` leaves a readable NetCDF file with
-everything up to the last flush, marked ``complete = 0``. A checkpoint adds the
+rename), so a crash or ``kill -9`` leaves a readable NetCDF file with everything
+up to the last flush, marked ``complete = 0`` (Ctrl-C and SIGTERM do better: the
+run writes its final file, with every sample up to its last step and a checkpoint
+there, see :mod:`varbeam.integrate.interrupt`). A checkpoint adds the
 full integrator state, from which :func:`load_checkpoint` and
 :func:`varbeam.run.simulation.resume` continue the run; the resumed outputs hold the
 whole run from t = 0 and equal an uninterrupted run's bit for bit (the state is
@@ -96,6 +98,12 @@ class RunRecorder:
         Simulated seconds between checkpoints of the integrator state.
     previous : RawSolution, optional
         Samples of an earlier part of the run (resume).
+    t_start : float
+        The time the stepper starts from (s).
+    checkpoint : dict, optional
+        The checkpoint a resumed run starts from: the partial file carries it until
+        the next one, so that the run can be resumed again from its start whenever
+        it stops.
     """
 
     def __init__(
@@ -107,6 +115,7 @@ class RunRecorder:
         checkpoint_every: float | None = None,
         previous: RawSolution | None = None,
         t_start: float = 0.0,
+        checkpoint: dict[str, np.ndarray] | None = None,
     ):
         self.path = Path(path)
         self.partial = partial_path(path)
@@ -131,7 +140,7 @@ class RunRecorder:
         self._last_flush = _time.perf_counter()
         self._wall_start = _time.perf_counter()
         self._wall_before = 0.0 if previous is None else previous.wall_time
-        self.checkpoint: dict[str, np.ndarray] | None = None
+        self.checkpoint: dict[str, np.ndarray] | None = checkpoint
         self._next_checkpoint = (
             None if checkpoint_every is None else self._checkpoint_after(t_start)
         )
@@ -219,7 +228,10 @@ class RunRecorder:
         (not one stopped for leaving the model's range: nothing to continue there)."""
         checkpoint = None
         if not result.complete and raw.resumable:
-            checkpoint = checkpoint_of(stepper, raw.wall_time)
+            try:
+                checkpoint = checkpoint_of(stepper, raw.wall_time)
+            except NotImplementedError:  # a method without a state to store (Radau)
+                checkpoint = None
         path = write_result(result, self.path, checkpoint)
         if self.partial.exists():
             self.partial.unlink()

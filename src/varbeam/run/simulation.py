@@ -8,10 +8,7 @@ Each arrow is one function here; each stage lives in its own subpackage.
 
 from __future__ import annotations
 
-import contextlib
 import dataclasses
-import signal
-import threading
 import warnings
 from collections.abc import Callable, Collection
 from dataclasses import dataclass
@@ -37,6 +34,7 @@ from varbeam.integrate import (
     Stepper,
     integrate,
 )
+from varbeam.integrate.interrupt import InterruptFlag
 from varbeam.model import BeamModel
 from varbeam.parts.membrane import with_stiffening_columns
 from varbeam.parts.registry import part_of
@@ -53,6 +51,7 @@ __all__ = [
     "preflight",
     "resume",
     "simulate",
+    "was_interrupted",
     "with_modes",
 ]
 
@@ -548,8 +547,16 @@ def _run(
     flush_every: float,
     previous: RawSolution | None = None,
     series: Collection[str] | None = None,
+    checkpoint: dict[str, np.ndarray] | None = None,
 ) -> SimulationResult:
-    """Integrate, record and post-process (shared by :func:`simulate` and :func:`resume`)."""
+    """Integrate, record and post-process (shared by :func:`simulate` and :func:`resume`).
+
+    From the time loop to the final file SIGINT and SIGTERM set a flag
+    (:class:`~varbeam.integrate.interrupt.InterruptFlag`): during the loop the run
+    ends at its last accepted step and is written, incomplete, with a checkpoint
+    there; after the loop the results are written first and KeyboardInterrupt is
+    raised then. A second signal acts at once (KeyboardInterrupt for Ctrl-C).
+    """
     scenario, disc, stepper, t_end = run.scenario, run.disc, run.stepper, run.t_end
     stop_reason, notes = run.stop_reason, run.notes
     system = disc.system
@@ -595,6 +602,7 @@ def _run(
             checkpoint_every=checkpoint_every,
             previous=previous,
             t_start=stepper.t,
+            checkpoint=checkpoint,
         )
         observers.append(recorder)
     elif checkpoint_every is not None:
@@ -606,7 +614,8 @@ def _run(
             'output.loads = "averaged" cannot be checkpointed yet (a resumed run would '
             'lack the fine samples of its first part); use output.loads = "samples"'
         )
-    with _terminate_as_interrupt():
+    # SIGINT and SIGTERM set a flag (never an exception) from here to the final file
+    with InterruptFlag() as interrupt:
         raw = integrate(
             stepper,
             t_end,
@@ -614,35 +623,26 @@ def _run(
             progress=progress,
             observers=observers,
             previous=previous,
+            interrupt=interrupt,
         )
-    if not raw.complete and raw.message.startswith("Newton"):
-        raw.message += NEWTON_HINT
-    if stop_reason is not None and raw.complete:
-        raw.complete = False
-        raw.message = stop_reason
-    computed = recorder.series(raw) if recorder is not None else None
-    result = make_result(raw, computed)
-    if recorder is not None:
-        with _terminate_as_interrupt():
+        if not raw.complete and raw.message.startswith("Newton"):
+            raw.message += NEWTON_HINT
+        if stop_reason is not None and raw.complete:
+            raw.complete = False
+            raw.message = stop_reason
+        computed = recorder.series(raw) if recorder is not None else None
+        result = make_result(raw, computed)
+        if recorder is not None:
             recorder.finish(result, raw, stepper)
+    if interrupt.is_set and not was_interrupted(result):
+        # it came after the time loop had ended: the results are written, now stop
+        raise KeyboardInterrupt
     return result
 
 
-@contextlib.contextmanager
-def _terminate_as_interrupt():
-    """Treat SIGTERM like Ctrl-C while running, so a plain ``kill`` keeps the results."""
-    if threading.current_thread() is not threading.main_thread():
-        yield
-        return
-
-    def handler(signum, frame):
-        raise KeyboardInterrupt
-
-    old = signal.signal(signal.SIGTERM, handler)
-    try:
-        yield
-    finally:
-        signal.signal(signal.SIGTERM, old)
+def was_interrupted(result: SimulationResult) -> bool:
+    """Whether SIGINT or SIGTERM (or Ctrl-C) ended the run (its ``stop_reason``)."""
+    return result.message.startswith("interrupted")
 
 
 def simulate(
@@ -683,13 +683,20 @@ def simulate(
     SimulationResult
         Results up to the time reached. If the integration failed part-way the
         result holds everything computed before the failure and
-        ``result.complete`` is False.
+        ``result.complete`` is False. Ctrl-C or SIGTERM during the time loop (in the
+        main thread) ends the run at its last accepted step: the result holds every
+        sample up to it, its ``stop_reason`` starts with "interrupted"
+        (:func:`was_interrupted`), and ``output`` is written with a checkpoint there,
+        from which :func:`resume` continues exactly as the uninterrupted run.
 
     Raises
     ------
     ScenarioError
         For a scenario with ``solver.tolerance``: that is a study of several runs
         (:func:`varbeam.simulate`, ``varbeam run``), not one run.
+    KeyboardInterrupt
+        For Ctrl-C or SIGTERM after the time loop (once ``output`` is written), and
+        for a second one (at once; ``output.partial`` is then what is left).
     """
     if checkpoint_every is not None and not checkpoint_every > 0.0:
         raise ScenarioError(f"--checkpoint-every must be > 0 s, got {checkpoint_every}")
@@ -715,7 +722,9 @@ def resume(
 
     Reads ``path.partial`` (or ``path`` itself when the run ended incomplete), rebuilds
     the system and the integrator from the stored scenario and state, integrates to
-    the end and writes the final ``path``. The result holds the whole run from t = 0.
+    the end and writes the final ``path``. The result holds the whole run from t = 0,
+    equal sample for sample (bit for bit) to the uninterrupted run's. Interrupts act
+    as in :func:`simulate`.
     """
     from varbeam.scenario import parse_scenario
 
@@ -732,4 +741,12 @@ def resume(
         jacobian_evaluations=restored.jacobian_evaluations - built.jacobian_evaluations,
     )
     every = ck.attrs.get("checkpoint_every_s")
-    return _run(run, progress, path, float(every) if every else None, flush_every, previous)
+    return _run(
+        run,
+        progress,
+        path,
+        float(every) if every else None,
+        flush_every,
+        previous,
+        checkpoint=ck.state,
+    )

@@ -25,6 +25,7 @@ from __future__ import annotations
 
 import contextlib
 import math
+import sys
 import warnings
 from collections.abc import Callable, Iterator, Sequence
 from pathlib import Path
@@ -201,6 +202,9 @@ def command_errors(
         if interrupted is None:
             raise
         say("[bold yellow]interrupted:[/]", interrupted())
+        # an interrupt can leave an object half-built (an h5netcdf File cut short in
+        # its constructor), whose __del__ then fails at exit: not the user's concern
+        sys.unraisablehook = lambda unraisable: None
         raise typer.Exit(EXIT_INTERRUPTED) from None
     except INPUT_ERRORS as exc:
         if debug:

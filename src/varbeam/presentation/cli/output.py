@@ -18,7 +18,7 @@ from typing import TYPE_CHECKING
 
 import typer
 
-from varbeam.presentation.cli.app import EXIT_INCOMPLETE
+from varbeam.presentation.cli.app import EXIT_INCOMPLETE, EXIT_INTERRUPTED
 from varbeam.presentation.cli.common import say, stderr, with_progress, wrote
 
 if TYPE_CHECKING:
@@ -207,8 +207,16 @@ def finish_run(
     ------
     typer.Exit
         Status 1 (:data:`EXIT_INCOMPLETE`) if a file could not be written (a
-        destination that went away during the run) or the run did not finish.
+        destination that went away during the run) or the run did not finish;
+        status 130 (:data:`EXIT_INTERRUPTED`) if SIGINT or SIGTERM stopped it, after
+        the CSV file (no figures, no animation) and one line on what was kept.
     """
+    from varbeam.presentation.cli.interrupted import kept_on_disk
+    from varbeam.run.simulation import was_interrupted
+
+    interrupted = was_interrupted(result)
+    if interrupted:  # a stopped run goes no further than its data
+        plot = animate = None
     summary(result)
     attrs = result.dataset.attrs
     con = stderr()
@@ -242,6 +250,10 @@ def finish_run(
         say("[bold red]error:[/]", str(exc))
         raise typer.Exit(EXIT_INCOMPLETE) from None
     wrote(written)
+    if interrupted:
+        stopped = result.message.removeprefix("interrupted ")  # "by SIGINT at t = 2.33 s"
+        say("[bold yellow]interrupted:[/]", f"{stopped}; {kept_on_disk(output)}")
+        raise typer.Exit(EXIT_INTERRUPTED)
     if not result.complete:
         say("[bold yellow]incomplete:[/]", result.message)
         raise typer.Exit(EXIT_INCOMPLETE)

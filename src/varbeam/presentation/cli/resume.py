@@ -14,6 +14,7 @@ from varbeam.presentation.cli.common import (
     plain_warnings,
     with_progress,
 )
+from varbeam.presentation.cli.interrupted import kept_on_disk
 from varbeam.presentation.cli.output import finish_run
 
 __all__ = ["resume"]
@@ -32,7 +33,7 @@ def resume(
     from varbeam.scenario import parse_scenario
 
     with plain_warnings():
-        with command_errors(debug):
+        with command_errors(debug, interrupted=lambda: kept_on_disk(output)):
             stored = load_checkpoint(output).scenario_toml
             # the resumed run rewrites OUTPUT.partial and OUTPUT next to it
             check_destinations(output, csv, plot, output_option="resume")

@@ -30,6 +30,7 @@ from varbeam.presentation.cli.common import (
     plain_warnings,
     with_progress,
 )
+from varbeam.presentation.cli.interrupted import kept_on_disk
 from varbeam.presentation.cli.output import finish_run
 
 if TYPE_CHECKING:
@@ -113,10 +114,13 @@ def run(
     from varbeam.studies.accuracy import simulate
 
     def interrupted() -> str:
-        # a single run returns what it computed; this is a sequence of runs (a
-        # tolerance's sizing, or the companions of an error estimate) cut short
-        kept = f"; the run's own results are in {output}" if output and output.exists() else ""
-        return f"the runs of the error estimate or of the tolerance were not finished{kept}"
+        # an interrupt that came after the time loop (the files were finished first),
+        # a second one (at once), or one that cut short a sequence of runs (a
+        # tolerance's sizing, or the companions of an error estimate)
+        kept = kept_on_disk(output)
+        if error_estimate or tolerance is not None:
+            return f"the runs of the error estimate or of the tolerance were not finished; {kept}"
+        return kept
 
     with plain_warnings():
         with command_errors(debug, scenario, interrupted=interrupted):

@@ -70,7 +70,8 @@ def simulate(
         flush_every=flush_every,
         series=series,
     )
-    if error_estimate:
+    if error_estimate and not simulation.was_interrupted(result):
+        # (an interrupted run is returned as it is: no companions after a Ctrl-C)
         simulate_with_error_estimate(scenario, main=result)
         if output is not None:
             result.to_netcdf(output)
