@@ -113,6 +113,12 @@ class Beam:
         """E A (N)."""
         return self.youngs_modulus * self.area
 
+    def buckling_load(self, length, effective_length_factor: float = 1.0):
+        """Euler load pi^2 E I / (K L)^2 (N) at ``length`` L (m, a float or an array):
+        the compression beyond which the straight shape is unstable. K = 1 pin-ended
+        (the default), K = 2 clamped-free."""
+        return math.pi**2 * self.bending_stiffness / (effective_length_factor * length) ** 2
+
     def cantilever_bending_frequency(self, length: float, mode: int = 1) -> float:
         """Euler-Bernoulli clamped-free bending frequency (rad/s) of ``mode`` at ``length`` (m)."""
         roots = (1.8751040687119611, 4.6940911329741746, 7.8547574382376126, 10.995540734875467)

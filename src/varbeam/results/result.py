@@ -8,14 +8,13 @@ into named physical quantities (with units in the attributes) and
 from __future__ import annotations
 
 import json
-import os
-import tempfile
 import time
 from collections.abc import Collection
 from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
+import pandas as pd
 import xarray as xr
 
 from varbeam.assembly import modes
@@ -23,8 +22,12 @@ from varbeam.assembly.system import AssembledSystem
 from varbeam.integrate.driver import RawSolution
 from varbeam.parts.registry import parts_of
 from varbeam.results import recovery
+from varbeam.results.files import atomic_write
 
-__all__ = ["TIME_SERIES", "SimulationResult", "build_result"]
+#: The one atomic writer (:func:`varbeam.results.files.atomic_write`), by its earlier name.
+_atomic_write = atomic_write
+
+__all__ = ["TIME_SERIES", "SimulationResult", "build_result", "csv_column", "csv_name"]
 
 #: Time series every result holds, whatever its parts: name -> (unit, description).
 #: Each part adds its own (:meth:`~varbeam.parts.part.Part.series`).
@@ -85,18 +88,23 @@ class SimulationResult:
         return _atomic_write(Path(path), lambda tmp: self.dataset.to_netcdf(tmp, engine="h5netcdf"))
 
     def to_csv(self, path: str | Path) -> Path:
-        """Write the time series as CSV: column ``time`` then one column per series."""
+        """Write the time series as CSV: column ``time`` then one column per series.
+
+        Each column is headed by its name and its unit, ``time [s]``, ``tip_x [m]``
+        (:func:`csv_column`); :func:`csv_name` reads the name back.
+        """
         names = self.time_series_names()
 
         def write(tmp: Path) -> None:
             table = np.column_stack(
                 [self.dataset["time"].values] + [self.dataset[n].values for n in names]
             )
+            header = [csv_column(n, self.dataset[n].attrs.get("units")) for n in ["time", *names]]
             np.savetxt(
                 tmp,
                 table,
                 delimiter=",",
-                header=",".join(["time", *names]),
+                header=",".join(header),
                 comments="",
                 fmt="%.17g",
             )
@@ -104,32 +112,22 @@ class SimulationResult:
         return _atomic_write(Path(path), write)
 
 
-def _atomic_write(path: Path, write) -> Path:
-    """Write ``path`` through a temporary file in its directory, renamed into place.
+def csv_column(name: str, unit: str | None) -> str:
+    """A CSV column's heading: ``"tip_x [m]"``, or the bare name without a unit.
 
-    An error names ``path`` (the user's file), not the temporary file.
+    Parameters
+    ----------
+    name : str
+        The series' name.
+    unit : str, optional
+        Its ``units`` attribute (``"1"`` for a ratio is kept: ``[1]``).
     """
-    tmp: Path | None = None
-    try:
-        path.parent.mkdir(parents=True, exist_ok=True)
-        fd, tmp_name = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
-        os.close(fd)
-        tmp = Path(tmp_name)
-        write(tmp)
-        umask = os.umask(0)
-        os.umask(umask)
-        os.chmod(tmp, 0o666 & ~umask)  # mkstemp creates 0600; give the usual permissions
-        os.replace(tmp, path)
-    except OSError as exc:
-        reason = exc.strerror or str(exc)
-        if tmp is not None:
-            reason = reason.replace(str(tmp), str(path))
-        cls = type(exc) if type(exc).__module__ == "builtins" else OSError
-        raise cls(f"cannot write '{path}': {reason}") from None
-    finally:
-        if tmp is not None and tmp.exists():
-            tmp.unlink()
-    return path
+    return f"{name} [{unit}]" if unit else name
+
+
+def csv_name(heading: str) -> str:
+    """The series' name of a CSV column's heading (:func:`csv_column`): ``"tip_x"``."""
+    return heading.split(" [", 1)[0].strip()
 
 
 def _variable(dims: tuple[str, ...], data: np.ndarray, attrs: dict | None = None) -> xr.Variable:
@@ -140,6 +138,16 @@ def _variable(dims: tuple[str, ...], data: np.ndarray, attrs: dict | None = None
     the post-processing of a short run) on the first Variable of a process.
     """
     return xr.Variable(dims, np.asarray(data), attrs, fastpath=True)
+
+
+def _dimension(name: str, values: np.ndarray, attrs: dict | None = None) -> xr.IndexVariable:
+    """The coordinate of dimension ``name`` (an index), made from a pandas Index.
+
+    Made from a NumPy array, xarray asks whether the index is a Dask collection, which
+    imports ``dask`` (0.1 s) on the first Dataset of a process; a pandas Index is what
+    it would have made of it.
+    """
+    return xr.IndexVariable((name,), pd.Index(np.asarray(values)), attrs, fastpath=True)
 
 
 def _series(values: np.ndarray, unit: str, description: str) -> xr.Variable:
@@ -196,10 +204,9 @@ def compute_series(
         )
     power_terms = [n for n in names if n.startswith("power_")]
     if power_terms:
-        power = [system.power_balance(*row) for row in zip(t, q, v, a, lam, strict=True)]
+        power = system.power_series(t, q, v, a, lam)
         for name in power_terms:
-            term = name.removeprefix("power_")
-            values[name] = np.array([p.get(term, 0.0) for p in power])
+            values[name] = power.get(name.removeprefix("power_"), np.zeros(t.size))
     if "constraint_violation" in names:
         # rows of C(t, q): R_x, R_y (m) first
         residual = np.array([system.constraint(float(s), qq) for s, qq in zip(t, q, strict=True)])
@@ -358,7 +365,7 @@ def build_result(
     }
 
     coords: dict[str, xr.Variable] = {
-        "time": _variable(("time",), t, {"units": "s", "long_name": "time"})
+        "time": _dimension("time", t, {"units": "s", "long_name": "time"})
     }
     if mode_frequencies is not None:
         omega0, exponent = (np.asarray(x, dtype=float) for x in mode_frequencies)
@@ -373,7 +380,7 @@ def build_result(
                 "the current L",
             },
         )
-        coords["mode"] = _variable(("mode",), np.arange(1, omega0.size + 1))
+        coords["mode"] = _dimension("mode", np.arange(1, omega0.size + 1))
     if frequency_table is None and t.size and only is None:
         lengths = values["length"]
         frequency_table = modes.frequency_table(system, float(lengths.min()), float(lengths.max()))
@@ -393,7 +400,7 @@ def build_result(
                 "(linearised about rest, interpolated from 25 lengths)",
             },
         )
-        coords["system_mode"] = _variable(("system_mode",), np.arange(1, count + 1))
+        coords["system_mode"] = _dimension("system_mode", np.arange(1, count + 1))
 
     # snapshots of the neutral axis and bending moment
     snaps = [
@@ -429,9 +436,9 @@ def build_result(
     data["snapshot_length"] = _variable(
         ("snapshot_time",), snap_len, {"units": "m", "long_name": "beam length at the snapshot"}
     )
-    coords["snapshot_time"] = _variable(("snapshot_time",), np.array(snaps), {"units": "s"})
-    coords["station"] = _variable(
-        ("station",), xi, {"units": "1", "long_name": "mapped position X/L along the beam"}
+    coords["snapshot_time"] = _dimension("snapshot_time", np.array(snaps), {"units": "s"})
+    coords["station"] = _dimension(
+        "station", xi, {"units": "1", "long_name": "mapped position X/L along the beam"}
     )
     data["generalized_coordinates"] = _variable(
         ("time", "coordinate"),
@@ -460,6 +467,10 @@ def build_result(
         "steps": int(stats.steps),
         "newton_iterations": int(stats.newton_iterations),
         "rejected_steps": int(stats.rejected_steps),
+        # a rejected step after a Newton failure is retried with half the step
+        "step_halvings": int(stats.newton_failures),
+        "smallest_step_s": float(stats.smallest_step) if stats.steps else float("nan"),
+        "largest_step_s": float(stats.largest_step) if stats.steps else float("nan"),
         "residual_evaluations": int(raw.residual_evaluations),
         "jacobian_evaluations": int(raw.jacobian_evaluations),
         "complete": int(raw.complete),
