@@ -29,9 +29,9 @@ from varbeam.results.recorder import partial_path
 from varbeam.run.simulation import resume, simulate
 from varbeam.scenario import parse_scenario
 
-#: The hoisted crane hook, 2 s of it in 20,000 steps: half a second to a second of time
-#: loop, so that a signal can land in the loop, in a partial file's write or in the
-#: final write.
+#: The hoisted crane hook on 20 elements, 2 s of it in 40,000 steps: a second of time
+#: loop on a quiet machine (more on a busy one), so that a signal sent once the partial
+#: file holds 0.25 s lands in the loop, in a partial file's write or in the final write.
 SCENARIO = """
 name = "hoist-short"
 [beam]
@@ -50,12 +50,12 @@ kind = "pin"
 [initial]
 theta = -1.3962634015954636
 [mesh]
-elements = 5
+elements = 20
 [loads]
 tip_mass = 200.0
 [solver]
 t_end = 2.0
-step = 1.0e-4
+step = 5.0e-5
 [output]
 interval = 0.005
 snapshots = [0.0, 1.0, 2.0]
