@@ -398,3 +398,53 @@ def test_every_command_is_a_module_without_its_own_error_handling():
         module = inspect.getmodule(command)
         assert module.__name__ == f"varbeam.presentation.cli.{command.__name__}"
         assert "except" not in inspect.getsource(module), module.__name__
+
+
+def test_max_wall_refuses_a_run_estimated_longer(tmp_path):
+    res = invoke("run", "spaghetti", "--max-wall", "1e-6", "-o", tmp_path / "run.nc")
+    assert res.exit_code == 2 and "Traceback" not in res.output
+    lines = res.stderr.strip().splitlines()
+    assert len(lines) == 1 and lines[0].startswith("error: spaghetti: the run would take about ")
+    assert "more than solver.max_wall = 1e-06 s" in lines[0] and "--max-wall" in lines[0]
+    assert not (tmp_path / "run.nc").exists()
+    res = invoke("run", "spaghetti", "--max-wall", "-1")
+    assert res.exit_code == 2
+    assert "--max-wall: solver.max_wall: input should be greater" in res.stderr
+
+
+def test_resume_takes_max_wall(tmp_path):
+    from tests.helpers import scenario
+    from varbeam.results.recorder import partial_path
+    from varbeam.run.simulation import simulate
+
+    def crash(t):
+        if t > 0.3:
+            raise RuntimeError("simulated crash")
+
+    out = tmp_path / "run.nc"
+    with pytest.raises(RuntimeError):
+        sc = scenario("spaghetti-cms", solver={"t_end": 0.5})
+        simulate(sc, crash, output=out, checkpoint_every=0.2, flush_every=60.0)
+    res = invoke("resume", out, "--max-wall", "1e-7")
+    assert res.exit_code == 2 and "more than solver.max_wall = 1e-07 s" in res.stderr
+    assert partial_path(out).exists() and not out.exists()  # nothing was run
+    res = invoke("resume", out, "--max-wall", "3600")
+    assert res.exit_code == 0, res.output
+    assert out.exists()
+
+
+@pytest.mark.parametrize(
+    "remaining, text",
+    [
+        (None, "ETA --:--"),
+        (float("nan"), "ETA --:--"),
+        (0.4, "ETA 0:00"),
+        (65.2, "ETA 1:05"),
+        (3725.0, "ETA 1:02:05"),
+        (400 * 3600.0, "ETA > 99 h"),
+    ],
+)
+def test_the_progress_bar_shows_an_eta(remaining, text):
+    from varbeam.presentation.cli.common import eta_text
+
+    assert eta_text(remaining) == text

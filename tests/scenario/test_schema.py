@@ -38,6 +38,7 @@ def test_toml_round_trip():
 def test_defaults_and_alternatives():
     sc = parse_scenario(MINIMAL)
     assert sc.to_model().length.rate == 0.0
+    assert sc.solver.max_wall == 7200.0  # two hours (a run estimated longer is refused)
     text = (
         MINIMAL.replace("radius = 0.03", "area = 1e-3\nsecond_moment = 2e-8")
         + """
@@ -108,6 +109,12 @@ lengths = [1.0, 1.2, 0.9]
         (("[beam]", "[solver]\nrtol = 1e-3\n[beam]"), "solver.rtol is not used with fixed steps"),
         (("[beam]", '[solver]\nmethod = "radau"\nstep = 0.5\n[beam]'), "not used with method"),
         (("[beam]", "[output]\nsnapshots = [0.5, 0.5]\n[beam]"), "more than once"),
+        (("[beam]", "[solver]\nmax_wall = 0.0\n[beam]"), "solver.max_wall: input should be"),
+        (("[beam]", '[solver]\nmax_wall = "1 h"\n[beam]'), "solver.max_wall"),
+        (
+            ("[beam]", '[solver]\nmethod = "radau"\nmax_wall = 60.0\n[beam]'),
+            "solver.max_wall is not used with method = 'radau'",
+        ),
         (
             (
                 "[beam]",

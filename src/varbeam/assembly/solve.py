@@ -3,11 +3,15 @@ consistent accelerations.
 
 The iteration matrix [[J, C_q^T], [C_q, 0]] is solved in bordered banded form for a
 full model (the elastic block is a band, the frame and payload coordinates its
-border) and densely for a reduced one; :func:`workspace` allocates every scratch
+border) and densely for a reduced one; :func:`solve_again` reuses the factors for
+another right-hand side, which :func:`refine_solution` does to refine a solve that the
+conditioning of a fine mesh left inaccurate; :func:`workspace` allocates every scratch
 array once per system (the kernels allocate nothing).
 """
 
 from __future__ import annotations
+
+import math
 
 import numpy as np
 
@@ -15,6 +19,7 @@ from varbeam.assembly.compiled import CompiledSystem, SolverLayout, system_resid
 from varbeam.discretisation.linalg import (
     SOLVE_OK,
     SOLVE_SINGULAR,
+    bordered_resolve,
     bordered_solve,
     dense_lu,
     dense_lu_solve,
@@ -22,7 +27,15 @@ from varbeam.discretisation.linalg import (
 from varbeam.jit import kernel
 from varbeam.parts.base import N_BEAM_VECTORS, TD_SUPPORT, ForceScratch, Workspace
 
-__all__ = ["dense_jacobian", "solve_accelerations", "solve_iteration", "workspace"]
+__all__ = [
+    "dense_jacobian",
+    "iteration_product",
+    "refine_solution",
+    "solve_accelerations",
+    "solve_again",
+    "solve_iteration",
+    "workspace",
+]
 
 
 @kernel
@@ -130,6 +143,153 @@ def solve_iteration(lay: SolverLayout, ws: Workspace) -> int:
     return SOLVE_OK
 
 
+@kernel
+def solve_again(lay: SolverLayout, ws: Workspace) -> None:
+    """Solve the matrix of the last :func:`solve_iteration` again, for a new ``ws.rhs``.
+
+    Reuses its factors (nothing is factorised); the solution goes to ``ws.sol`` in
+    the order of :func:`solve_iteration`. The right-hand side of the constraint rows
+    is the prescribed coordinates' increment, as there.
+    """
+    ne = lay.n_elastic
+    nq = lay.n_coordinates
+    nc = lay.n_multipliers
+    e0 = lay.e0
+    border = lay.border
+    presc = lay.prescribed
+    nb = border.size
+    rhs, sol, xs = ws.rhs, ws.sol, ws.xs
+    fs = ws.forces
+    if lay.banded:
+        for i in range(ne):
+            xs[i] = rhs[e0 + i]
+        for r in range(nb):
+            xs[ne + r] = rhs[border[r]]
+        for l in range(nc):
+            xs[ne + nb + l] = rhs[nq + l]
+        bordered_resolve(ws.lu, lay.half_bandwidth, fs.jbe, ws.z, ws.schur, ws.piv, xs, sol)
+        for i in range(ne + nb + nc):
+            xs[i] = sol[i]
+        for i in range(ne):
+            sol[e0 + i] = xs[i]
+        for r in range(nb):
+            sol[border[r]] = xs[ne + r]
+        for l in range(nc):
+            sol[nq + l] = xs[ne + nb + l]
+        return
+    # dense path: the free coordinates' LU in ws.dense (see solve_iteration)
+    fb = lay.free_border
+    pb = lay.prescribed_border
+    nfb = fb.size
+    jeb, jbe, jbb = fs.jeb, fs.jbe, fs.jbb
+    for i in range(ne):
+        acc = rhs[e0 + i]
+        for l in range(nc):
+            acc -= jeb[i, pb[l]] * rhs[nq + l]
+        xs[i] = acc
+    for r in range(nfb):
+        br = fb[r]
+        acc = rhs[border[br]]
+        for l in range(nc):
+            acc -= jbb[br, pb[l]] * rhs[nq + l]
+        xs[ne + r] = acc
+    dense_lu_solve(ws.dense, ws.piv, xs[: ne + nfb])
+    for i in range(ne):
+        sol[e0 + i] = xs[i]
+    for r in range(nfb):
+        sol[border[fb[r]]] = xs[ne + r]
+    for l in range(nc):
+        sol[presc[l]] = rhs[nq + l]
+    for l in range(nc):
+        br = pb[l]
+        acc = rhs[presc[l]]
+        for j in range(ne):
+            acc -= jbe[br, j] * sol[e0 + j]
+        for col in range(nb):
+            acc -= jbb[br, col] * sol[border[col]]
+        sol[nq + l] = acc
+
+
+@kernel
+def iteration_product(lay: SolverLayout, ws: Workspace, x: np.ndarray, y: np.ndarray) -> None:
+    """y = [[J, C_q^T], [C_q, 0]] x with J the Jacobian held in ``ws`` (x and y in the
+    order of :func:`solve_iteration`: q, then the multipliers)."""
+    ne = lay.n_elastic
+    nq = lay.n_coordinates
+    nc = lay.n_multipliers
+    e0 = lay.e0
+    kb = lay.half_bandwidth
+    border = lay.border
+    presc = lay.prescribed
+    nb = border.size
+    fs = ws.forces
+    jee, jeb, jbe, jbb = fs.jee, fs.jeb, fs.jbe, fs.jbb
+    for i in range(nq + nc):
+        y[i] = 0.0
+    for i in range(ne):
+        acc = 0.0
+        for kk in range(max(0, kb - i), min(2 * kb + 1, kb + ne - i)):
+            acc += jee[i, kk] * x[e0 + i + kk - kb]
+        for col in range(nb):
+            acc += jeb[i, col] * x[border[col]]
+        y[e0 + i] = acc
+    for r in range(nb):
+        acc = 0.0
+        for j in range(ne):
+            acc += jbe[r, j] * x[e0 + j]
+        for col in range(nb):
+            acc += jbb[r, col] * x[border[col]]
+        y[border[r]] = acc
+    for l in range(nc):
+        y[presc[l]] += x[nq + l]
+        y[nq + l] = x[presc[l]]
+
+
+@kernel
+def refine_solution(lay: SolverLayout, ws: Workspace, sweeps: int, target: float) -> int:
+    """Iterative refinement of the last :func:`solve_iteration`'s ``ws.sol``.
+
+    A fine mesh makes the iteration matrix so ill-conditioned (its condition number
+    grows like n^4 h^2) that the solve is off by a fair fraction in its soft
+    directions (the frame angle against the elastic rotation it nearly duplicates:
+    58 % at 20,000 elements and h = 1e-3 s), and Newton then converges only at that
+    rate. Each sweep solves for the residual of the linear system with the same
+    factors, x += A^-1 (b - A x), until the correction is below ``target`` times the
+    solution (largest coordinate), stops shrinking (by less than a tenth), or
+    ``sweeps`` were made; ``ws.rhs`` is kept. Returns the sweeps made.
+    """
+    nq = lay.n_coordinates
+    nc = lay.n_multipliers
+    x, b, y = ws.refine[0], ws.refine[1], ws.refine[2]
+    rhs, sol = ws.rhs, ws.sol
+    for i in range(nq + nc):
+        x[i] = sol[i]
+        b[i] = rhs[i]
+    previous = math.inf
+    made = 0
+    while made < sweeps:
+        iteration_product(lay, ws, x, y)
+        for i in range(nq + nc):
+            rhs[i] = b[i] - y[i]
+        solve_again(lay, ws)
+        made += 1
+        size = 0.0
+        big = 0.0
+        for i in range(nq):
+            size = max(size, abs(sol[i]))
+            big = max(big, abs(x[i]))
+        for i in range(nq + nc):
+            x[i] += sol[i]
+        ratio = size / big if big > 0.0 else 0.0
+        if ratio <= target or ratio > 0.9 * previous:
+            break
+        previous = ratio
+    for i in range(nq + nc):
+        sol[i] = x[i]
+        rhs[i] = b[i]
+    return made
+
+
 def solve_accelerations(
     cs: CompiledSystem,
     ws: Workspace,
@@ -192,6 +352,7 @@ def workspace(cs: CompiledSystem) -> Workspace:
         rhs=np.zeros(nq + nc),
         xs=np.zeros(nq + nc),
         sol=np.zeros(nq + nc),
+        refine=np.zeros((3, nq + nc)),
     )
 
 

@@ -33,7 +33,13 @@ from varbeam.assembly.compiled import (
     system_residual,
     system_tangent,
 )
-from varbeam.assembly.solve import dense_jacobian, solve_accelerations, solve_iteration, workspace
+from varbeam.assembly.solve import (
+    dense_jacobian,
+    refine_solution,
+    solve_accelerations,
+    solve_iteration,
+    workspace,
+)
 from varbeam.assembly.statics import static_elastic_state
 from varbeam.discretisation.coordinates import CoordinateMap
 from varbeam.discretisation.linalg import SOLVE_OK
@@ -63,6 +69,7 @@ __all__ = [
     "coordinate_count",
     "dense_jacobian",
     "evaluate_time",
+    "refine_solution",
     "solve_accelerations",
     "solve_iteration",
     "system_residual",

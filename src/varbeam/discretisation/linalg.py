@@ -22,6 +22,7 @@ __all__ = [
     "SOLVE_SINGULAR",
     "band_lu",
     "band_lu_solve",
+    "bordered_resolve",
     "bordered_solve",
     "dense_lu",
     "dense_lu_solve",
@@ -213,6 +214,54 @@ def bordered_solve(
             acc -= z[i, col] * xb[col]
         x[i] = acc
     return SOLVE_OK
+
+
+@kernel(internal=True)
+def bordered_resolve(
+    lu: np.ndarray,
+    kb: int,
+    ec: np.ndarray,
+    z: np.ndarray,
+    schur: np.ndarray,
+    piv: np.ndarray,
+    rhs: np.ndarray,
+    x: np.ndarray,
+) -> None:
+    """Solve the system of the last :func:`bordered_solve` again, for a new ``rhs``.
+
+    Reuses its factors: the banded LU in ``lu``, B^-1 Eb in the first columns of ``z``
+    and the Schur complement's LU in ``schur`` and ``piv``; the last column of ``z``
+    (B^-1 r_e of that solve) is overwritten. Costs O(ne kb), a fraction of a
+    factorisation.
+    """
+    ne = lu.shape[0]
+    nb1 = z.shape[1] - 1
+    nb2 = ec.shape[0]
+    nbt = schur.shape[0]
+    for i in range(ne):
+        acc = rhs[i]
+        for j in range(max(0, i - kb), i):
+            acc -= lu[i, j - i + kb] * z[j, nb1]
+        z[i, nb1] = acc
+    for i in range(ne - 1, -1, -1):
+        acc = z[i, nb1]
+        for j in range(i + 1, min(ne, i + kb + 1)):
+            acc -= lu[i, j - i + kb] * z[j, nb1]
+        z[i, nb1] = acc / lu[i, kb]
+    for r in range(nbt):
+        x[ne + r] = rhs[ne + r]
+    for r in range(nb2):
+        acc = 0.0
+        for i in range(ne):
+            acc += ec[r, i] * z[i, nb1]
+        x[ne + r] -= acc
+    xb = x[ne:]
+    dense_lu_solve(schur, piv[:nbt], xb)
+    for i in range(ne):
+        acc = z[i, nb1]
+        for col in range(nb1):
+            acc -= z[i, col] * xb[col]
+        x[i] = acc
 
 
 def solve_bordered(

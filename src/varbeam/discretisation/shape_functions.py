@@ -123,35 +123,36 @@ def _field_operators(n: int, xi_bytes: bytes) -> tuple:
     """Sparse matrices B_f (p x 3n) with field_f(xi) = B_f e, one per name in FIELDS.
 
     Cached per mesh and stations: post-processing evaluates the same stations for
-    every batch of samples, and building the element shapes is most of its cost.
+    every batch of samples. Built for all stations at once (no loop over the elements:
+    a 10,000-element mesh's quadrature points once took 18 s element by element).
+    Each station has an entry in the six columns of its element's two nodes for every
+    field (zero where a field does not use a column), minus the clamped root's.
     """
     import scipy.sparse as sp
 
     xi = np.frombuffer(xi_bytes, dtype=float)
+    p = xi.size
     # element index and local coordinate of every station (the tip belongs to element n)
     elem = np.clip(np.floor(xi * n).astype(int) + 1, 1, n)
     eta = xi * n - (elem - 1)
-    rows, cols, vals = ([[] for _ in FIELDS] for _ in range(3))
-    for i in np.unique(elem):
-        sel = np.flatnonzero(elem == i)
-        N, dN, ddN = element_shape(n, int(i), eta[sel])
-        dofs = element_augmented_dofs(int(i))
-        # local column c (1..6) -> elastic index dofs[c] - 1; the rigid column and the
-        # clamped root (dofs < 0) carry no elastic field
-        for c in range(1, LOCAL_SIZE):
-            if dofs[c] < 0:
-                continue
-            for f, block in enumerate((N[:, 0], N[:, 1], dN[:, 0], dN[:, 1], ddN[:, 1])):
-                rows[f].append(sel)
-                cols[f].append(np.full(sel.size, dofs[c] - 1))
-                vals[f].append(block[:, c])
-    shape = (xi.size, DOFS_PER_NODE * n)
+    h, dh, ddh = _hermite(eta)  # (4, p) each
+    zero, one = np.zeros(p), np.ones(p)
+    # local columns u_{i-1}, w_{i-1}, s_{i-1}, u_i, w_i, s_i (as element_shape's 1..6)
+    local = {
+        "u": [1 - eta, zero, zero, eta, zero, zero],
+        "w": [zero, h[0], h[1], zero, h[2], h[3]],
+        "du": [-n * one, zero, zero, n * one, zero, zero],
+        "dw": [zero, dh[0] * n, dh[1] * n, zero, dh[2] * n, dh[3] * n],
+        "ddw": [zero, ddh[0] * n * n, ddh[1] * n * n, zero, ddh[2] * n * n, ddh[3] * n * n],
+    }
+    first = DOFS_PER_NODE * (elem - 2)  # elastic index of u_{i-1} (negative: the root)
+    cols = first[:, None] + np.arange(2 * DOFS_PER_NODE)[None, :]  # (p, 6)
+    keep = cols >= 0
+    rows = np.broadcast_to(np.arange(p)[:, None], cols.shape)[keep]
+    shape = (p, DOFS_PER_NODE * n)
     return tuple(
-        sp.csr_matrix(
-            (np.concatenate(vals[f]), (np.concatenate(rows[f]), np.concatenate(cols[f]))),
-            shape=shape,
-        )
-        for f in range(len(FIELDS))
+        sp.csr_matrix((np.stack(local[name], axis=1)[keep], (rows, cols[keep])), shape=shape)
+        for name in FIELDS
     )
 
 

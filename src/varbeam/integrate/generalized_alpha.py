@@ -14,12 +14,17 @@ spectral radius at infinity rho_inf in [0, 1]:
     gamma = 1/2 + alpha_f - alpha_m, beta = (gamma + 1/2)^2 / 4.
 
 Newton iterates on q_{n+1} with qdot and qddot following (dqdot = gamma' dq,
-dqddot = beta' dq), from the predictor qddot_{n+1} = qddot_n + h (the last step's jerk)
+dqddot = beta' dq) from the predictor qddot_{n+1} = qddot_n + h (the last step's jerk)
 (against qddot_n alone it takes one iteration a step instead of 1.3 at h = 1.6e-5 s on
 the seed case, and 1.0 instead of 1.8 for adaptive steps); the iteration matrix is
 built from the components' analytic tangents and scaled as in Bottasso, Bauchau and
 Cardona (2007): the dynamic rows are divided by beta' and the multipliers solved for
-in the same units, which keeps its condition number independent of h.
+in the same units, which keeps its condition number independent of h. It stops when
+the increment is below newton_tol, or, once the increments have stopped shrinking,
+when the residual is at its rounding floor (:func:`_at_rounding_floor`: a fine mesh's
+residual cannot be computed to better than its stiffness terms' rounding, and the
+increments that noise makes grow like n^4 h^2); a Newton that converges slowly has
+its linear solves refined (:func:`~varbeam.assembly.solve.refine_solution`).
 
 Adaptive steps control the error of the outputs, not of every coordinate. The local
 error of the coordinates is c h^3 d3q/dt3 with c = beta - gamma/2 + 1/12
@@ -58,6 +63,7 @@ from varbeam.assembly.system import (
     CompiledSystem,
     Workspace,
     evaluate_time,
+    refine_solution,
     solve_accelerations,
     solve_iteration,
     system_residual,
@@ -76,9 +82,16 @@ __all__ = [
     "warm_up",
 ]
 
-#: Newton accepts increments that stall (shrink by less than half) below this
-#: multiple of newton_tol: they sit at the round-off floor of the linear solve.
-ROUND_OFF_FLOOR = 100.0
+#: Newton accepts a state whose residual is at most this many times its rounding
+#: noise (the residual's change when every input moves by its last bit): at the
+#: floor their ratio was 0.7 to 1.3 (docs/formulation.md, "The Newton test").
+FLOOR_FACTOR = 4.0
+#: The unit round-off of float64 (2^-53): the relative error of one rounded operation.
+ROUNDING_UNIT = 2.0**-53
+#: Iterative refinement of a slowly converging Newton's linear solves: at most this
+#: many sweeps, until the correction is below REFINE_TARGET of the increment.
+REFINE_SWEEPS = 20
+REFINE_TARGET = 1e-3
 
 # status codes of the compiled loop
 _OK, _BUFFER_FULL, _NEWTON_FAILED, _NOTHING_LEFT, _NONFINITE = 0, 1, 2, 3, 4
@@ -103,7 +116,8 @@ _HAS_LAST_H, _STEPS, _REJECTED, _NEWTON_IT, _NEWTON_FAIL, _FACTOR, _RESIDUALS, _
     _ERR_C,
     _SHARE,
     _HOLDING,
-) = range(13)
+    _FLOOR,
+) = range(14)
 # iopts slots
 _ADAPTIVE, _MAX_NEWTON, _MAX_HALVINGS = range(3)
 # info slots (why the loop stopped)
@@ -147,7 +161,8 @@ class GeneralizedAlphaOptions:
         Bounds of the step (s).
     newton_tol : float
         Newton stops when every increment |dq_i| <= newton_tol (1 + |q_i|) (m or rad),
-        or when the increments stall below 100 newton_tol (round-off floor).
+        or, when the increments have stopped shrinking (by half), at a state whose
+        residual is within FLOOR_FACTOR of its rounding noise (round-off floor).
     max_newton : int
         Newton iterations per attempt.
     max_halvings : int
@@ -351,16 +366,32 @@ def _attempt(
     cq = 1.0 / beta_p
     cv = gamma_p / beta_p
     res, rhs, sol = ws.forces.res, ws.rhs, ws.sol
+    noisy = scratch[9, :nq]
     previous_norm = math.inf
-    for iteration in range(1, max_newton + 1):
+    stalled = False  # the last increment shrank by less than half: test the residual's floor
+    hopeless = False  # and so did the one before (not counting the first refined one)
+    refining = False  # the linear solves are refined, from the first slow contraction on
+    fresh = False  # the last increment was the first refined one
+    for iteration in range(1, max_newton + 2):
+        if stalled:
+            # the residual at the state with every input moved by its last bit
+            _perturbed_residual(cs, ws, t1, td, q1, v1, a1, lam1, scratch)
+            counts[_RESIDUALS] += 1
+        elif iteration > max_newton:
+            break
         system_residual(cs.parts, t1, td, q1, v1, a1, ws.forces)
-        system_tangent(cs.parts, t1, td, q1, v1, a1, cq, cv, 1.0, ws.forces)
         counts[_RESIDUALS] += 1
-        counts[_JACOBIANS] += 1
         for i in range(nq):
             rhs[i] = res[i]
         for l in range(nc):
             rhs[presc[l]] += lam1[l]  # C_q^T lambda
+        if stalled:
+            if _at_rounding_floor(fo, rhs, noisy, nq):
+                return True, iteration - 1, _OK  # no iteration can improve q
+            if iteration > max_newton or (hopeless and iteration > 3 and previous_norm > 1e3 * tol):
+                return False, iteration - 1, _OK  # not converging: give up early
+        system_tangent(cs.parts, t1, td, q1, v1, a1, cq, cv, 1.0, ws.forces)
+        counts[_JACOBIANS] += 1
         for i in range(nq):
             rhs[i] = -(rhs[i] / beta_p)
         for l in range(nc):
@@ -369,6 +400,8 @@ def _attempt(
         if status == SOLVE_SINGULAR:
             return False, iteration, _OK
         counts[_FACTOR] += 1
+        if refining and status == SOLVE_OK:
+            refine_solution(cs.layout, ws, REFINE_SWEEPS, REFINE_TARGET)
         finite = True
         for i in range(nq + nc):
             if not math.isfinite(sol[i]):
@@ -388,15 +421,71 @@ def _attempt(
             lam1[l] = lam1[l] + beta_p * sol[nq + l]
         if norm <= tol:
             return True, iteration, _OK
-        if iteration >= 2 and norm > 0.5 * previous_norm and norm <= ROUND_OFF_FLOOR * tol:
-            # the increments stopped shrinking just above tol: round-off of the iteration
-            # matrix (its condition number grows like n^4 with the clamped-root frame),
-            # so more iterations cannot improve q
-            return True, iteration, _OK
-        if iteration >= 3 and norm > 0.5 * previous_norm and norm > 1e3 * tol:
-            return False, iteration, _OK  # not converging quadratically: give up early
+        now_stalled = iteration >= 2 and norm > 0.5 * previous_norm
+        hopeless = now_stalled and stalled and not fresh
+        stalled = now_stalled
+        fresh = False
+        if not refining and iteration >= 2 and norm > 0.25 * previous_norm:
+            refining = True  # the first refined increment makes up for the earlier ones
+            fresh = True
         previous_norm = norm
     return False, max_newton, _OK
+
+
+@kernel(inline=True)
+def _at_rounding_floor(fo: np.ndarray, r: np.ndarray, noisy: np.ndarray, nq: int) -> bool:
+    """Whether the residual ``r`` (F + C_q^T lambda, q rows) is at its rounding floor:
+    max |r_i| <= FLOOR_FACTOR max |noisy_i - r_i|, ``noisy`` the residual of the state
+    moved by its last bits (:func:`_perturbed_residual`)."""
+    big = 0.0
+    noise = 0.0
+    for i in range(nq):
+        big = _py_max(big, abs(r[i]))
+        noise = _py_max(noise, abs(noisy[i] - r[i]))
+    return big <= fo[_FLOOR] * noise
+
+
+@kernel(inline=True)
+def _rounding_sign(i: int) -> float:
+    """A fixed pseudo-random sign for index i (Knuth's multiplicative hash, top bit)."""
+    return 1.0 if ((i * 2654435761) & 0xFFFFFFFF) >= 0x80000000 else -1.0
+
+
+@kernel(inline=True)
+def _perturbed_residual(
+    cs: CompiledSystem,
+    ws: Workspace,
+    t1: float,
+    td: np.ndarray,
+    q1: np.ndarray,
+    v1: np.ndarray,
+    a1: np.ndarray,
+    lam1: np.ndarray,
+    scratch: np.ndarray,
+) -> None:
+    """F + C_q^T lambda at q1, v1, a1, lam1 with each entry moved by its last bit (a
+    fixed pseudo-random sign each), into scratch row 9 (rows 6 to 8 hold the inputs).
+
+    Its difference from the residual at the state itself is the residual's
+    rounding noise (:func:`_at_rounding_floor`). The residual kernels leave scratch
+    behind for the tangent: the caller evaluates the state's own residual after this.
+    """
+    nq = cs.layout.n_coordinates
+    nc = cs.layout.n_multipliers
+    presc = cs.support.index
+    qp, vp, ap = scratch[6, :nq], scratch[7, :nq], scratch[8, :nq]
+    for i in range(nq):
+        s = ROUNDING_UNIT * _rounding_sign(i)
+        qp[i] = q1[i] + s * abs(q1[i])
+        vp[i] = v1[i] + s * abs(v1[i])
+        ap[i] = a1[i] + s * abs(a1[i])
+    system_residual(cs.parts, t1, td, qp, vp, ap, ws.forces)
+    out = scratch[9, :nq]
+    res = ws.forces.res
+    for i in range(nq):
+        out[i] = res[i]
+    for l in range(nc):
+        out[presc[l]] += lam1[l] + ROUNDING_UNIT * _rounding_sign(nq + l) * abs(lam1[l])
 
 
 @kernel(inline=True)
@@ -780,11 +869,12 @@ class GeneralizedAlpha(Stepper):
                 local_error_constant(self.beta, self.gamma),
                 TOLERANCE_SAFETY * accumulation_share(o.rho_inf),
                 o.holding_time if o.holding_time is not None else o.span / 5.0,
+                FLOOR_FACTOR,
             ],
             dtype=float,
         )
         self._iopts = np.array([int(o.adaptive), o.max_newton, o.max_halvings], dtype=np.int64)
-        self._scratch = np.zeros((6, max(nq, nc)))
+        self._scratch = np.zeros((10, max(nq, nc)))
 
     # -- the state -----------------------------------------------------------
     @property

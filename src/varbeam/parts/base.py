@@ -63,3 +63,4 @@ class Workspace(NamedTuple):
     rhs: np.ndarray  # (nq + nc,) right-hand side, q order then multipliers
     xs: np.ndarray  # (nq + nc,) right-hand side / solution in bordered order
     sol: np.ndarray  # (nq + nc,) solution in q order then multipliers
+    refine: np.ndarray  # (3, nq + nc) iterative refinement: solution, right-hand side, product

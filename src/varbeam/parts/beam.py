@@ -206,10 +206,10 @@ def _nonzero_range(bands: list) -> np.ndarray:
     """Per row, [lo, hi) of the band positions where any of ``bands`` is nonzero."""
     nonzero = np.any(np.stack(bands) != 0.0, axis=0)  # (ne, 2 kb + 1)
     out = np.zeros((nonzero.shape[0], 2), dtype=np.int64)
-    for i, row in enumerate(nonzero):
-        kk = np.flatnonzero(row)
-        if kk.size:
-            out[i] = kk[0], kk[-1] + 1
+    some = np.any(nonzero, axis=1)
+    width = nonzero.shape[1]
+    out[some, 0] = np.argmax(nonzero[some], axis=1)
+    out[some, 1] = width - np.argmax(nonzero[some, ::-1], axis=1)
     return out
 
 

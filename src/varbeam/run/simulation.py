@@ -42,6 +42,7 @@ from varbeam.parts.membrane import with_stiffening_columns
 from varbeam.parts.registry import part_of
 from varbeam.results.recorder import RunRecorder, load_checkpoint
 from varbeam.results.result import SimulationResult, build_result, selected_series
+from varbeam.run.cost import check_run_cost
 from varbeam.scenario import Scenario, ScenarioError, modified, scenario_warnings
 
 __all__ = [
@@ -253,17 +254,18 @@ def preflight(
             f"{np.pi / w_e:.3g} s"
         )
     if s.method == "generalized-alpha" and not s.adaptive:
+        # a zero elastic frequency (no stiffness to speak of) sets no step limit
+        elastic = 2.0 * np.pi / w_e if w_e > 0.0 else np.inf
         if w_p > 0.0:
             period, at, steps, what = 2.0 * np.pi / w_p, L_p, PENDULUM_STEPS, "pendulum"
         else:
-            period, at, steps, what = 2.0 * np.pi / w_e, L_e, ELASTIC_STEPS, "first elastic"
+            period, at, steps, what = elastic, L_e, ELASTIC_STEPS, "first elastic"
         if period > 0.0 and s.step > period / steps:
             raise ScenarioError(
                 f"solver.step = {s.step:g} s cannot resolve the slowest motion (the {what} "
                 f"mode, period {period:.4g} s at L = {at:.4g} m, needs {steps} steps a "
                 f"period); use solver.step <= {period / steps:.3g} s or solver.adaptive = true"
             )
-        elastic = 2.0 * np.pi / w_e
         if elastic > 0.0 and s.step > elastic / ELASTIC_STEPS:
             warnings_.append(
                 f"solver.step = {s.step:g} s does not resolve the first bending mode (period "
@@ -703,6 +705,7 @@ def simulate(
         selected_series(run.disc.system, series)  # unknown names refused before the run
     for note in run.notes:
         warnings.warn(note, stacklevel=2)
+    check_run_cost(run.stepper, scenario, run.t_end)
     return _run(run, progress, output, checkpoint_every, flush_every, series=series)
 
 
@@ -710,17 +713,22 @@ def resume(
     path: str | Path,
     progress: Callable[[float], None] | None = None,
     flush_every: float = 5.0,
+    max_wall: float | None = None,
 ) -> SimulationResult:
     """Continue a killed or interrupted run from the last checkpoint in ``path``.
 
     Reads ``path.partial`` (or ``path`` itself when the run ended incomplete), rebuilds
     the system and the integrator from the stored scenario and state, integrates to
     the end and writes the final ``path``. The result holds the whole run from t = 0.
+    ``max_wall`` (s) replaces the stored scenario's ``solver.max_wall``.
     """
     from varbeam.scenario import parse_scenario
 
     ck = load_checkpoint(path)
-    run = _prepare(parse_scenario(ck.scenario_toml, f"{path} (stored scenario)"))
+    scenario = parse_scenario(ck.scenario_toml, f"{path} (stored scenario)")
+    if max_wall is not None:
+        scenario = modified(scenario, {"solver.max_wall": max_wall}, source="--max-wall")
+    run = _prepare(scenario)
     # building the stepper made the same evaluations as in the original run; the
     # checkpoint's counters are absolute, so their excess is the earlier part's work
     built = run.stepper.stats
@@ -731,5 +739,6 @@ def resume(
         residual_evaluations=restored.residual_evaluations - built.residual_evaluations,
         jacobian_evaluations=restored.jacobian_evaluations - built.jacobian_evaluations,
     )
+    check_run_cost(run.stepper, run.scenario, run.t_end)
     every = ck.attrs.get("checkpoint_every_s")
     return _run(run, progress, path, float(every) if every else None, flush_every, previous)

@@ -587,6 +587,11 @@ class SolverSection(Section):
     )
     max_step: Positive = Field(0.05, description="largest step, s")
     newton_tol: Positive = Field(1e-10, description="Newton increment tolerance")
+    max_wall: Positive = Field(
+        7200.0,
+        description="refuse a generalized-alpha run whose time loop is estimated to take "
+        "longer, wall s, > 0 (estimated from its first steps; --max-wall overrides)",
+    )
     tolerance: Positive | None = Field(
         None,
         description="error tolerance on the tip position, m: varbeam chooses solver.step "
@@ -602,7 +607,8 @@ class SolverSection(Section):
     def _used(self) -> SolverSection:
         # keys at their default value are accepted (the provenance TOML writes them)
         if self.method == "radau":
-            unused, why = ("step", "rho_inf", "adaptive", "newton_tol"), "with method = 'radau'"
+            unused = ("step", "rho_inf", "adaptive", "newton_tol", "max_wall")
+            why = "with method = 'radau'"
         elif not self.adaptive:
             unused, why = ("rtol", "atol", "max_step"), "with fixed steps (adaptive = false)"
         else:

@@ -21,6 +21,7 @@ __all__ = [
     "CsvOption",
     "DebugOption",
     "FlushOption",
+    "MaxWallOption",
     "PlotOption",
     "ScenarioArg",
     "StrictOption",
@@ -86,6 +87,14 @@ PlotOption = Annotated[
 ]
 FlushOption = Annotated[
     float, typer.Option("--flush-every", help="rewrite OUTPUT.partial every S wall seconds")
+]
+MaxWallOption = Annotated[
+    float | None,
+    typer.Option(
+        "--max-wall",
+        help="refuse a run estimated to take more than S wall seconds (sets solver.max_wall; "
+        "default 7200)",
+    ),
 ]
 # metavar "": a flag takes no value (typer would show "<bool>")
 DebugOption = Annotated[bool, typer.Option("--debug", help="show tracebacks", metavar="")]

@@ -45,6 +45,7 @@ __all__ = [
     "animation_destination",
     "check_destinations",
     "command_errors",
+    "eta_text",
     "load",
     "located",
     "note",
@@ -238,10 +239,30 @@ def plain_warnings() -> Iterator[None]:
         yield
 
 
+def eta_text(remaining: float | None) -> str:
+    """The progress bar's ETA: ``"ETA 1:02:03"``, ``"ETA 4:05"``; ``"ETA --:--"`` while the
+    rate is not known yet (before two progress reports), ``"ETA > 99 h"`` beyond.
+
+    Parameters
+    ----------
+    remaining : float or None
+        Wall seconds left at the current rate, None if unknown.
+    """
+    if remaining is None or not remaining == remaining:  # None or NaN
+        return "ETA --:--"
+    seconds = round(max(remaining, 0.0))
+    if seconds >= 99 * 3600:
+        return "ETA > 99 h"
+    hours, rest = divmod(seconds, 3600)
+    minutes, secs = divmod(rest, 60)
+    return f"ETA {hours}:{minutes:02d}:{secs:02d}" if hours else f"ETA {minutes}:{secs:02d}"
+
+
 def with_progress(
     label: str, t_end: float, work: Callable[[Callable[[float], None] | None], _T]
 ) -> _T:
-    """Run ``work(progress_callback)`` under a progress bar on stderr (on a terminal).
+    """Run ``work(progress_callback)`` under a progress bar on stderr (on a terminal),
+    with the simulated time, the elapsed wall time and an ETA (:func:`eta_text`).
 
     Elsewhere (a pipe, a log file) there is no bar: a transient bar would leave an
     empty first line behind.
@@ -261,16 +282,24 @@ def with_progress(
     object
         What ``work`` returns.
     """
-    from rich.progress import BarColumn, Progress, TextColumn, TimeElapsedColumn
+    from rich.progress import BarColumn, Progress, ProgressColumn, TextColumn, TimeElapsedColumn
+    from rich.text import Text
 
     if not stderr().is_terminal:
         return work(None)
+
+    class Remaining(ProgressColumn):
+        """The ETA from the rate of simulated time over the last 30 s (rich's speed)."""
+
+        def render(self, task) -> Text:
+            return Text(eta_text(task.time_remaining), style="progress.remaining")
 
     columns = (
         TextColumn("[bold]{task.description}"),
         BarColumn(),
         TextColumn("t = {task.completed:.3f} / {task.total:g} s"),
         TimeElapsedColumn(),
+        Remaining(),
     )
     with Progress(*columns, console=stderr(), transient=True) as bar:
         task = bar.add_task(label, total=t_end)

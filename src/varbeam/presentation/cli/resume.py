@@ -7,7 +7,13 @@ from typing import Annotated
 
 import typer
 
-from varbeam.presentation.cli.app import CsvOption, DebugOption, FlushOption, PlotOption
+from varbeam.presentation.cli.app import (
+    CsvOption,
+    DebugOption,
+    FlushOption,
+    MaxWallOption,
+    PlotOption,
+)
 from varbeam.presentation.cli.common import (
     check_destinations,
     command_errors,
@@ -24,6 +30,7 @@ def resume(
     csv: CsvOption = None,
     plot: PlotOption = None,
     flush_every: FlushOption = 5.0,
+    max_wall: MaxWallOption = None,
     debug: DebugOption = False,
 ) -> None:
     """Continue a killed or interrupted run from its last checkpoint."""
@@ -38,7 +45,9 @@ def resume(
             check_destinations(output, csv, plot, output_option="resume")
             t_end = parse_scenario(stored).solver.t_end
             result = with_progress(
-                output.name, t_end, lambda progress: resume_run(output, progress, flush_every)
+                output.name,
+                t_end,
+                lambda progress: resume_run(output, progress, flush_every, max_wall),
             )
         name = str(result.dataset.attrs.get("scenario_name") or "run")
         finish_run(result, output, csv, plot, name)

@@ -18,6 +18,7 @@ from varbeam.presentation.cli.app import (
     CsvOption,
     DebugOption,
     FlushOption,
+    MaxWallOption,
     PlotOption,
     ScenarioArg,
     StrictOption,
@@ -107,9 +108,11 @@ def run(
         Path | None,
         typer.Option("--animate", help="at the end, write the animation: FILE.mp4|.gif|.html"),
     ] = None,
+    max_wall: MaxWallOption = None,
     debug: DebugOption = False,
 ) -> None:
     """Run a scenario and write its results."""
+    from varbeam.scenario import modified
     from varbeam.studies.accuracy import simulate
 
     def interrupted() -> str:
@@ -125,6 +128,8 @@ def run(
             sc = load(scenario, modes, strict, strain)
             if tolerance is not None:
                 sc = to_tolerance(sc, tolerance)
+            if max_wall is not None:
+                sc = modified(sc, {"solver.max_wall": max_wall}, source="--max-wall")
             check_destinations(output, csv, plot)
             if animate is not None:
                 animation_destination("--animate", animate)
