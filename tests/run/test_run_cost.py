@@ -75,7 +75,10 @@ def test_durations_read_as_people_write_them():
 def test_the_hoist_at_the_finest_mesh_is_refused_not_left_to_hang():
     """Issue 23: crane-hoist at 20,000 elements passed validate, then needed 96 s for
     4 ms (about 53 h). Its Newton still halves every step there: the estimate says
-    days and the run is refused before it starts."""
-    sc = scenario("crane-hoist", mesh={"elements": 20000})
+    days and the run is refused before it starts. (Started undeformed, as crane-hoist
+    was then: its static start's Newton does not converge at 20,000 elements, where the
+    stiffness's conditioning ~n^4 leaves the static solves without a correct digit,
+    and is refused in one line, tests/assembly/test_statics.py.)"""
+    sc = scenario("crane-hoist", mesh={"elements": 20000}, initial={"state": "undeformed"})
     with pytest.raises(ScenarioError, match=r"the run would take about .* more than solver"):
         simulate(sc)

@@ -356,6 +356,38 @@ def workspace(cs: CompiledSystem) -> Workspace:
     )
 
 
+def sparse_jacobian(cs: CompiledSystem, ws: Workspace):
+    """The bordered Jacobian held in ``ws`` as a SciPy sparse (nq, nq) CSR matrix.
+
+    The same entries as :func:`dense_jacobian`, for meshes whose dense Jacobian would
+    not fit in memory (27 GiB at 20,000 elements).
+    """
+    from scipy import sparse
+
+    nq, ne, kb, e0 = (
+        cs.layout.n_coordinates,
+        cs.layout.n_elastic,
+        cs.layout.half_bandwidth,
+        cs.layout.e0,
+    )
+    border = np.asarray(cs.layout.border)
+    rows, cols = np.meshgrid(np.arange(ne), np.arange(-kb, kb + 1), indexing="ij")
+    cols = rows + cols
+    inside = (cols >= 0) & (cols < ne)
+    band = (e0 + rows[inside], e0 + cols[inside], ws.forces.jee[:, : 2 * kb + 1][inside])
+    elastic = np.arange(e0, e0 + ne)
+    eb_r, eb_c = np.meshgrid(elastic, border, indexing="ij")
+    be_r, be_c = np.meshgrid(border, elastic, indexing="ij")
+    bb_r, bb_c = np.meshgrid(border, border, indexing="ij")
+    r = np.concatenate([band[0], eb_r.ravel(), be_r.ravel(), bb_r.ravel()])
+    c = np.concatenate([band[1], eb_c.ravel(), be_c.ravel(), bb_c.ravel()])
+    v = np.concatenate(
+        [band[2], ws.forces.jeb.ravel(), ws.forces.jbe.ravel(), ws.forces.jbb.ravel()]
+    )
+    # later blocks overwrite earlier ones in the dense form; there they do not overlap
+    return sparse.csr_matrix((v, (r, c)), shape=(nq, nq))
+
+
 def dense_jacobian(cs: CompiledSystem, ws: Workspace) -> np.ndarray:
     """The bordered Jacobian held in ``ws`` as a dense (nq, nq) array."""
     nq, ne, kb, e0 = (

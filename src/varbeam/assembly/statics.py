@@ -4,7 +4,14 @@ from __future__ import annotations
 
 import numpy as np
 
-__all__ = ["static_elastic_state"]
+__all__ = ["DENSE_STATICS_LIMIT", "static_elastic_state"]
+
+#: Above this many coordinates the Newton solves use the sparse Jacobian: the dense
+#: one grows as n^2 (32 MB at 2,000 coordinates, 27 GiB at 20,000 elements), and
+#: below it the dense solve is kept so that the static starts stay bit for bit.
+DENSE_STATICS_LIMIT = 2000
+#: Newton iterations of the static start.
+NEWTON_ITERATIONS = 50
 
 
 def static_elastic_state(system, q: np.ndarray, v: np.ndarray) -> np.ndarray:
@@ -28,10 +35,18 @@ def static_elastic_state(system, q: np.ndarray, v: np.ndarray) -> np.ndarray:
     a[system.prescribed] = system.prescribed_motion(0.0)[2]
     scale = max(system.model.length.value(0.0), 1.0)
     previous = np.inf
-    for _ in range(50):
-        f = system.forces(0.0, q, v, a, jacobian=True)
-        jac = np.hstack([f.dq[np.ix_(free, e)], f.da[np.ix_(free, rigid)]])
-        step = np.linalg.solve(jac, -f.residual[free])
+    sparse = system.n_coordinates > DENSE_STATICS_LIMIT
+    for _ in range(NEWTON_ITERATIONS):
+        f = system.forces(0.0, q, v, a, jacobian=True, sparse=sparse)
+        if sparse:
+            from scipy.sparse import hstack
+            from scipy.sparse.linalg import spsolve
+
+            jac = hstack([f.dq[free][:, e], f.da[free][:, rigid]], format="csc")
+            step = spsolve(jac, -f.residual[free])
+        else:
+            jac = np.hstack([f.dq[np.ix_(free, e)], f.da[np.ix_(free, rigid)]])
+            step = np.linalg.solve(jac, -f.residual[free])
         q[e] += step[: e.size]
         a[rigid] += step[e.size :]
         size = float(np.max(np.abs(step[: e.size]), initial=0.0))
@@ -43,4 +58,8 @@ def static_elastic_state(system, q: np.ndarray, v: np.ndarray) -> np.ndarray:
         if size > 0.5 * previous and size <= 1e-8 * max(scale, float(np.max(np.abs(q[e])))):
             return q
         previous = size
-    raise ValueError("initial.state = 'static': no equilibrium found in 50 Newton iterations")
+    raise ValueError(
+        f"initial.state = 'static': no equilibrium found in {NEWTON_ITERATIONS} Newton "
+        "iterations (on a very fine mesh the static solves lose their digits: use fewer "
+        "mesh.elements, or initial.state = 'undeformed')"
+    )

@@ -38,6 +38,7 @@ from varbeam.assembly.solve import (
     refine_solution,
     solve_accelerations,
     solve_iteration,
+    sparse_jacobian,
     workspace,
 )
 from varbeam.assembly.statics import static_elastic_state
@@ -307,12 +308,14 @@ class AssembledSystem:
         a: np.ndarray,
         jacobian: bool | str = False,
         length: float | None = None,
+        sparse: bool = False,
     ) -> Forces:
-        """F(t, q, qdot, qddot) and, if asked, its dense Jacobians, from the kernels.
+        """F(t, q, qdot, qddot) and, if asked, its Jacobians, from the kernels.
 
         ``jacobian``: True for dF/dq, dF/dv, dF/da; ``"mass"`` for dF/da only;
-        ``"modal"`` for dF/dq and dF/da (a linearisation). With ``length`` (m) the beam
-        is held at that length (L' = L'' = 0) instead of its profile's at t.
+        ``"modal"`` for dF/dq and dF/da (a linearisation). The Jacobians are dense
+        arrays, or SciPy CSR matrices with ``sparse`` (fine meshes). With ``length``
+        (m) the beam is held at that length (L' = L'' = 0) instead of its profile's at t.
         """
         cs, ws = self.compiled, self._ws
         td = self.time_data(t, ws)
@@ -335,7 +338,7 @@ class AssembledSystem:
             if (jacobian == "mass" and name != "da") or (jacobian == "modal" and name == "dv"):
                 continue
             system_tangent(cs.parts, float(t), td, q, v, a, cq, cv, ca, ws.forces)
-            setattr(out, name, dense_jacobian(cs, ws))
+            setattr(out, name, (sparse_jacobian if sparse else dense_jacobian)(cs, ws))
         return out
 
     def constraint(self, t: float, q: np.ndarray) -> np.ndarray:
